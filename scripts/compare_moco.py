@@ -16,55 +16,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import time
 from pathlib import Path
 
 from collocation import solve
-from collocation.codegen import cache_dir
 from collocation.files import write_atomic
+from problems.benchmarks.moco_report import jit_libraries, run_record, summary
 from problems.benchmarks.moco_walking import (ACTIVATION_GUESS, DATA_2D, INTERVALS, MOCO, TOLERANCE,
                                               ipopt_options_2d, load_model_2d, load_reference_2d,
                                               prediction_2d, solve_tracking_2d)
 from problems.gait import cli
 from problems.gait.ocp import costs
-
-
-def run_record(solution, cpu_s: float, compiled: bool) -> dict:
-    """Timings of one solve; compiled: it built a new JIT library (a cold run)."""
-    return {"wall_s": solution.wall_s, "cpu_s": cpu_s, "build_s": solution.build_s,
-            "iterations": solution.iterations, "objective": solution.objective,
-            "compiled": compiled}
-
-
-def summary(solution, terms: dict, cpu_s: float, runs=None, jit: bool = False) -> dict:
-    """Our result next to Moco's; cpu_s: process time of the solve (the machine is shared, so
-    wall time includes waiting for a core; gcc runs in a child process, outside cpu_s).
-
-    runs: run_record of repeated identical solves; wall_s, cpu_s and build_s are then medians over
-    the runs that did not compile, the compiling (cold) run is reported with compile_s, the extra
-    build time it took."""
-    runs = runs or [run_record(solution, cpu_s, False)]
-    warm = [r for r in runs if not r["compiled"]] or runs
-    cold = [r for r in runs if r["compiled"]]
-    median = {key: statistics.median(r[key] for r in warm) for key in ("wall_s", "cpu_s", "build_s")}
-    ours = {"success": solution.success, "status": solution.status,
-            "iterations": solution.iterations, **median, "objective": solution.objective,
-            "terms": terms, "max_defect": solution.max_defect,
-            "max_path_violation": solution.max_path_violation, "jit": jit, "runs": runs}
-    if cold:
-        ours["cold_wall_s"] = cold[0]["wall_s"]
-        ours["compile_s"] = cold[0]["build_s"] - median["build_s"]
-    gap = (solution.objective - MOCO["objective"]) / MOCO["objective"]
-    wall = median["wall_s"]
-    return {"ours": ours, "moco": MOCO, "objective_relative_difference": gap,
-            "speedup_wall": MOCO["wall_s"] / wall if wall > 0 else None}
-
-
-def jit_libraries() -> set:
-    """Compiled JIT libraries in the engine's cache (to tell a compiling run from a cached one)."""
-    return set(cache_dir().glob("*.so")) if cache_dir().is_dir() else set()
 
 
 @cli.command
@@ -101,7 +64,7 @@ def main(argv=None) -> int:
             args.data, args.hessian, args.linear_solver, args.verbose, args.activation_guess,
             args.jit)
         runs.append(run_record(solution, cpu_s, bool(jit_libraries() - libraries)))
-    result = {"tracking": summary(solution, costs.values(gp, solution), cpu_s, runs,
+    result = {"tracking": summary(solution, costs.values(gp, solution), cpu_s, MOCO, runs,
                                   args.jit),
               "activation_guess": args.activation_guess, "hessian": args.hessian,
               "ipopt_options": ipopt_options_2d(args.linear_solver), "machine": cli.machine()}

@@ -136,7 +136,7 @@ def test_summary_compares_with_moco_and_is_json():
                                objective=mw.MOCO["objective"] * 1.01, max_defect=1e-6,
                                max_path_violation=1e-7)
     result = cm.summary(solution, {"state_tracking": 0.3, "control_effort": 0.8,
-                                   "contact_tracking": 0.4}, cpu_s=40.0)
+                                   "contact_tracking": 0.4}, cpu_s=40.0, moco=mw.MOCO)
     assert result["objective_relative_difference"] == pytest.approx(0.01)
     assert result["speedup_wall"] == pytest.approx(10.0)
     assert result["ours"]["cpu_s"] == 40.0
@@ -151,12 +151,12 @@ def test_summary_takes_medians_over_cached_runs_and_reports_the_compile_time():
     solves = [run(30.0, 6.0, 20.5), run(9.0, 6.1, 0.5), run(7.0, 5.9, 0.4), run(8.0, 6.5, 0.6)]
     runs = [cm.run_record(sol, cpu, compiled=(k == 0)) for k, (sol, cpu) in enumerate(solves)]
     solution, cpu = solves[-1]
-    ours = cm.summary(solution, {}, cpu, runs, jit=True)["ours"]
+    ours = cm.summary(solution, {}, cpu, mw.MOCO, runs, jit=True)["ours"]
     assert (ours["wall_s"], ours["cpu_s"], ours["build_s"]) == (8.0, 6.1, 0.5)
     assert ours["cold_wall_s"] == 30.0 and ours["compile_s"] == pytest.approx(20.0)
     assert ours["jit"] is True and len(ours["runs"]) == 4
     # without a compiling run there is no cold run to report
-    plain = cm.summary(solution, {}, cpu, runs[1:])["ours"]
+    plain = cm.summary(solution, {}, cpu, mw.MOCO, runs[1:])["ours"]
     assert "compile_s" not in plain and plain["wall_s"] == 8.0 and plain["jit"] is False
 
 
