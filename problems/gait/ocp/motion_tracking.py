@@ -151,11 +151,13 @@ def track_motion(model, reference: TrackingReference, setup: MotionTrackingSetup
                  constraint_tol: float = 1e-4, max_iter: int = 3000, verbose: bool = False,
                  ipopt_options: dict | None = None, jit: bool = False) -> TrackingResult:
     """Build and solve a motion-tracking problem (Moco's example tolerances by default: 1e-2 and
-    a constraint tolerance of 1e-4); `guess`: None for :func:`tracked_states_guess`, or anything
-    ``collocation.solve`` accepts."""
+    a constraint tolerance of 1e-4); `guess`: None for :func:`tracked_states_guess`, a function
+    ``(gp, reference) -> guess`` (e.g. :func:`~problems.gait.ocp.warm_start.inverse_dynamics_guess`),
+    or anything ``collocation.solve`` accepts."""
     gp = build_motion_tracking(model, reference, setup)
-    label = "tracked states" if guess is None else type(guess).__name__
-    guess = tracked_states_guess(gp, reference) if guess is None else guess
+    guess = tracked_states_guess if guess is None else guess
+    label = guess.__name__.replace("_", " ") if callable(guess) else type(guess).__name__
+    guess = guess(gp, reference) if callable(guess) else guess
     solution = solve(gp.ocp, scheme=scheme, intervals=intervals, guess=guess, tol=tol,
                      max_iter=max_iter, verbose=verbose, jit=jit,
                      ipopt_options={"constr_viol_tol": constraint_tol, **(ipopt_options or {})})
