@@ -114,10 +114,12 @@ def test_contracture_shortens_fibres_and_raises_passive_force_in_dorsiflexion(mo
 
 def test_paralysis_fixes_the_excitation_at_its_minimum_in_the_ocp(model):
     new, effects = altered(model, "paralyze:tib_ant")
-    assert effects.bounds == {"exc_tib_ant_r": (alt.MIN_EXCITATION,) * 2, "exc_tib_ant_l": (alt.MIN_EXCITATION,) * 2}
+    lowest = model.muscle("tib_ant_r").min_activation
+    assert lowest == 0.01                                   # De Groote 2016's bound, the default
+    assert effects.bounds == {"exc_tib_ant_r": (lowest,) * 2, "exc_tib_ant_l": (lowest,) * 2}
     gp = build_gait_ocp(new, 0.5, actuation="rigid", bounds=effects.bounds)
     exc = {v.name: v for v in gp.ocp.controls}["exc_tib_ant_r"]
-    assert exc.lb[0] == exc.ub[0] == alt.MIN_EXCITATION
+    assert exc.lb[0] == exc.ub[0] == lowest
 
 
 def test_slow_activation_doubles_time_constants_and_halves_the_initial_rise(model):

@@ -3,7 +3,8 @@ passive joint elements, the default 9-DOF planar gait model and forward simulati
 
 Where things go (one contract per element kind, each with a numbered "to add one" docstring):
 ``algebra/`` (planar and spatial vector algebra), ``joints.py`` (joints), ``muscles/base.py``,
-``paths/base.py``, ``contact/base.py``, ``passive/base.py``."""
+``paths/base.py``, ``contact/base.py``, ``passive/base.py``; ``operators.py``: Moco-style model
+operators (Model -> new Model)."""
 from problems.musculoskeletal.joints import (Coordinate, CoordinateCoupler, CustomJoint, FreeJoint,
                                              Frame, GimbalJoint, Joint, PinJoint, PlanarJoint,
                                              Rotation, Segment, SliderJoint, TransformAxis,
@@ -15,6 +16,7 @@ from problems.musculoskeletal.contact.base import GroundReaction, HalfSpace
 from problems.musculoskeletal.contact.smooth_sphere import ContactSphere
 from problems.musculoskeletal.passive.joint_limits import PassiveJoint
 from problems.musculoskeletal.actuators import CoordinateActuator
+from problems.musculoskeletal.markers import Marker
 from problems.musculoskeletal.model import Model
 from problems.musculoskeletal.gait_model import gait_model
 from problems.musculoskeletal.simulate import simulate, modified_euler
@@ -23,5 +25,5 @@ __all__ = ["Coordinate", "CoordinateCoupler", "CustomJoint", "FreeJoint", "Frame
            "Joint", "PinJoint", "PlanarJoint", "Rotation", "Segment", "SliderJoint",
            "TransformAxis", "Translation", "UniversalJoint", "WeldJoint", "ConditionalPathPoint",
            "MovingPathPoint", "MusclePath", "PathPoint", "Muscle", "ContactSphere",
-           "CoordinateActuator", "GroundReaction", "HalfSpace", "PassiveJoint", "Model",
+           "CoordinateActuator", "GroundReaction", "HalfSpace", "PassiveJoint", "Marker", "Model",
            "gait_model", "simulate", "modified_euler"]

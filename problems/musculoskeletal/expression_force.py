@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 
 from problems.errors import ModelError
+from problems.musculoskeletal.passive.base import PassiveElement
 
 _FUNCTIONS = {"exp": (ca.exp, 1), "log": (ca.log, 1), "sqrt": (ca.sqrt, 1), "sin": (ca.sin, 1),
               "cos": (ca.cos, 1), "tan": (ca.tan, 1), "tanh": (ca.tanh, 1), "abs": (ca.fabs, 1),
@@ -182,9 +183,10 @@ def parse_expression(expression: str, where: str = "expression"):
     return _Parser(expression, where).parse()
 
 
-class ExpressionCoordinateForce:
+class ExpressionCoordinateForce(PassiveElement):
     """Passive generalized force on `coordinate` (N m for a rotation, N for a translation) given
-    by an OpenSim ExpressionBasedCoordinateForce expression of q (rad or m) and qdot."""
+    by an OpenSim ExpressionBasedCoordinateForce expression of q (rad or m) and qdot; a passive
+    element of a Model (passive.base)."""
 
     def __init__(self, name: str, coordinate: str, expression: str):
         if not coordinate:
@@ -200,6 +202,9 @@ class ExpressionCoordinateForce:
         else a casadi expression of the same type as the inputs."""
         if _is_number(q) and _is_number(qd):
             return float(self._numeric(q, qd))
+        return self._evaluate(q, qd)
+
+    def generalized_force(self, q, qd):
         return self._evaluate(q, qd)
 
     def __repr__(self):

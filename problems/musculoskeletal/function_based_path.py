@@ -25,6 +25,7 @@ from math import comb
 import numpy as np
 
 from problems.errors import ModelError
+from problems.musculoskeletal.paths.base import Path
 
 
 class MultivariatePolynomial:
@@ -75,10 +76,11 @@ def _horner(c, x, order, start):
     return value, start
 
 
-class FunctionBasedPath:
+class FunctionBasedPath(Path):
     """Muscle-tendon length (m) as a function of the named coordinates (OpenSim FunctionBasedPath):
     `length_function` takes one argument per coordinate, in the order of `coordinates`, and has
-    a `dimension` attribute (a function without one counts as univariate)."""
+    a `dimension` attribute (a function without one counts as univariate). A muscle's path
+    (paths.base.Path): the model gives its Kinematics, whose coordinate(name) is any coordinate."""
 
     def __init__(self, coordinates, length_function, name: str = "FunctionBasedPath"):
         coordinates = tuple(coordinates)
@@ -90,12 +92,18 @@ class FunctionBasedPath:
             raise ModelError(f"{name}: coordinates repeat: {list(coordinates)}")
         self.coordinates, self.length_function, self.name = coordinates, length_function, name
 
-    def length(self, q_by_name):
-        """Length from a mapping coordinate name -> value (float or casadi expression)."""
-        missing = [c for c in self.coordinates if c not in q_by_name]
+    def length(self, values):
+        """Length from a mapping coordinate name -> value (float or casadi expression) or from a
+        model's Kinematics."""
+        if hasattr(values, "coordinate"):
+            return self.length_function(*(values.coordinate(c) for c in self.coordinates))
+        missing = [c for c in self.coordinates if c not in values]
         if missing:
             raise ModelError(f"{self.name}: no value for coordinate(s) {missing}")
-        return self.length_function(*(q_by_name[c] for c in self.coordinates))
+        return self.length_function(*(values[c] for c in self.coordinates))
+
+    def references(self):
+        return [], list(self.coordinates)
 
     def __repr__(self):
         return f"FunctionBasedPath({self.name!r}, coordinates={list(self.coordinates)})"

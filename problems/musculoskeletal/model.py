@@ -53,7 +53,7 @@ class Model(MultibodyTree):
     """Segments and joints (see :class:`MultibodyTree`) with forces acting on them."""
 
     def __init__(self, segments, joints, muscles=(), contacts=(), passive=(), gravity=9.81,
-                 name="model", actuators=(), couplers=(), dimension=None, bodies=None):
+                 name="model", actuators=(), couplers=(), dimension=None, bodies=None, markers=()):
         contacts = list(contacts)
         super().__init__(segments, joints, gravity, couplers, dimension,
                          [(f"contact {c.name!r} plane", c.plane.normal) for c in contacts])
@@ -64,11 +64,12 @@ class Model(MultibodyTree):
         self.contacts = contacts
         self.passive = list(passive)
         self.actuators = list(actuators)
+        self.markers = list(markers)
         self._check_references()
 
     def _check_references(self):
         for kind, items in (("muscle", self.muscles), ("contact", self.contacts),
-                            ("actuator", self.actuators)):
+                            ("actuator", self.actuators), ("marker", self.markers)):
             names = [i.name for i in items]
             if len(set(names)) != len(names):
                 raise ModelError(f"{kind} names must be unique: {names}")
@@ -89,6 +90,11 @@ class Model(MultibodyTree):
                 raise ModelError(f"the contact elements of foot {foot!r} act on different planes")
         for element in self.passive:
             self._check_names(f"passive element of {element.coordinate!r}", [], [element.coordinate])
+        for marker in self.markers:
+            self._check_names(f"marker {marker.name!r}", [marker.segment], [])
+            if marker.location.size < self.dimension:
+                raise ModelError(f"marker {marker.name!r}: a {self.dimension}-D model needs a "
+                                 f"location of {self.dimension} coordinates")
         for actuator in self.actuators:
             self.coordinate_index(actuator.coordinate)
 
@@ -125,6 +131,22 @@ class Model(MultibodyTree):
 
     def actuator(self, name):
         return _named(self.actuators, name, "actuator")
+
+    @property
+    def marker_names(self):
+        return [m.name for m in self.markers]
+
+    def marker_positions(self, q):
+        """(SPACE, len(markers)) world positions of the markers at q."""
+        return self._cached("markers", self._build_markers)(self._col(q))
+
+    def _build_markers(self):
+        (q,) = self._symbols("q")
+        kinematics = Kinematics(self, q)
+        columns = [kinematics.position(m.segment, ca.DM(m.location[:self.dimension]))
+                   for m in self.markers]
+        positions = ca.horzcat(*columns) if columns else ca.SX(self.dimension, 0)
+        return ca.Function("marker_positions", [q], [ca.cse(positions)], ["q"], ["positions"])
 
     def actuator_generalized_forces(self, controls):
         """(nq,) generalized forces of the coordinate actuators' controls (len(actuators),)."""

@@ -26,7 +26,6 @@ import casadi as ca
 import numpy as np
 
 from problems.errors import AlterationError
-from problems.gait.ocp.actuation.muscles import MIN_ACTIVATION as MIN_EXCITATION  # exc_<muscle> lower bound
 from problems.gait.ocp import naming
 from problems.gait.ocp.problem import floating_base
 
@@ -239,7 +238,8 @@ class Paralysis(Alteration):
 
     def apply(self, model, effects):
         for m in resolve_muscles(model, self.targets):
-            effects.bounds[naming.name("exc", m)] = (MIN_EXCITATION, MIN_EXCITATION)
+            lower = model.muscle(m).min_activation
+            effects.bounds[naming.name("exc", m)] = (lower, lower)
 
 
 @dataclass(frozen=True)

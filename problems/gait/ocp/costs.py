@@ -28,7 +28,7 @@ from collocation.errors import ProblemDefinitionError
 from problems.musculoskeletal.muscles import metabolics
 from problems.gait.ocp import naming
 from problems.gait.ocp.problem import SCALES, GaitOCP
-from problems.musculoskeletal.muscles.degroote2016 import active_force_length, force_velocity
+from problems.musculoskeletal.muscles.degroote2016 import force_velocity
 
 NORMALIZATIONS = ("duration", "distance", "none")
 IMPACT_SMOOTHING = 1e-4     # BW²: the impact hinge is rounded over ~±0.01 BW
@@ -168,7 +168,7 @@ def muscle_metabolic_rate(gp: GaitOCP):
         length, velocity, _ = muscles.fiber(i, muscle)
         l_opt = muscle.optimal_fiber_length
         normalized = length / l_opt
-        isometric = muscles.activation[i] * active_force_length(normalized) * muscle.max_isometric_force
+        isometric = muscles.activation[i] * muscle.active_multiplier(normalized) * muscle.max_isometric_force
         active = isometric * force_velocity(velocity / (l_opt * muscle.max_contraction_velocity))
         total += metabolics.bhargava2004_rate(
             muscles.excitation[i], normalized, -velocity, active, isometric,

@@ -32,6 +32,7 @@ MIN_NORM_FIBER_LENGTH = 0.2
 TENDON_C1, TENDON_C2, TENDON_C3 = 0.2, 1.0, 0.2
 TENDON_STRAIN = 0.049
 ACTIVATION_SMOOTHING = 10.0
+MIN_ACTIVATION = 0.01           # De Groote 2016 bound activations away from 0
 # largest force-velocity multiplier the explicit tendon rate inverts: just below
 # force_velocity(1) = 1.794, so the fibre lengthens at most at 0.864 max contraction velocities
 MAX_FORCE_VELOCITY_MULTIPLIER = 1.75
@@ -98,6 +99,9 @@ class Muscle(CheckedParameters, MuscleModel):
     passive_fiber_strain: float = PASSIVE_STRAIN
     activation_smoothing: float = ACTIVATION_SMOOTHING
     path: object = None
+    min_activation: float = MIN_ACTIVATION      # lower bound of excitation and activation
+    active_force_width_scale: float = 1.0       # OpenSim DeGrooteFregly2016Muscle property
+    ignore_passive_fiber_force: bool = False    # OpenSim DeGrooteFregly2016Muscle property
 
     PARAMETERS = {
         "max_isometric_force": (positive, "a positive force (N)"),
@@ -111,6 +115,8 @@ class Muscle(CheckedParameters, MuscleModel):
         "fiber_damping": (non_negative, ">= 0"),
         "passive_fiber_strain": (positive, "a positive strain"),
         "activation_smoothing": (positive, "positive (tanh factor b)"),
+        "min_activation": (lambda v: 0 <= v < 1, "in [0, 1)"),
+        "active_force_width_scale": (positive, "positive (1: De Groote 2016's curve)"),
     }
 
     def parameter_label(self, parameter):
@@ -125,9 +131,19 @@ class Muscle(CheckedParameters, MuscleModel):
         """Normalized force along the tendon from fibre length (m), velocity (m/s), cos(alpha)."""
         l = lm / self.optimal_fiber_length
         v = vm / (self.optimal_fiber_length * self.max_contraction_velocity)
-        fibre = (a * active_force_length(l) * force_velocity(v)
-                 + passive_force_length(l, self.passive_fiber_strain) + self.fiber_damping * v)
+        fibre = (a * self.active_multiplier(l) * force_velocity(v) + self._passive_force_length(l)
+                 + self.fiber_damping * v)
         return fibre * cos_alpha
+
+    def active_multiplier(self, l):
+        """The active force-length curve widened by active_force_width_scale about its peak at 1:
+        OpenSim's DeGrooteFregly2016Muscle evaluates it at (l - 1) / scale + 1."""
+        if self.active_force_width_scale == 1.0:
+            return active_force_length(l)
+        return active_force_length((l - 1.0) / self.active_force_width_scale + 1.0)
+
+    def _passive_force_length(self, l):
+        return 0.0 if self.ignore_passive_fiber_force else passive_force_length(l, self.passive_fiber_strain)
 
     def _fiber_state(self, lmt, vmt, lt, vt):
         along = lmt - lt                         # fibre length projected on the tendon line
@@ -172,8 +188,7 @@ class Muscle(CheckedParameters, MuscleModel):
         lt = lts * tendon_length_from_force(ft_norm, kT)
         lm, _, cos_alpha = self._fiber_state(lmt, vmt, lt, 0.0)
         l = lm / self.optimal_fiber_length
-        fv = (ft_norm / cos_alpha - passive_force_length(l, self.passive_fiber_strain)) \
-            / (a * active_force_length(l))
+        fv = (ft_norm / cos_alpha - self._passive_force_length(l)) / (a * self.active_multiplier(l))
         fv = ca.fmin(ca.fmax(fv, 0.0), MAX_FORCE_VELOCITY_MULTIPLIER)
         vm = force_velocity_inverse(fv) * self.optimal_fiber_length * self.max_contraction_velocity
         vt = vmt - vm / cos_alpha

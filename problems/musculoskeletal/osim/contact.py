@@ -10,6 +10,7 @@ import numpy as np
 from problems.errors import ModelError
 from problems.musculoskeletal.contact import smooth_sphere
 from problems.musculoskeletal.contact.base import HalfSpace
+from problems.musculoskeletal.algebra.spatial import euler_xyz
 from problems.musculoskeletal.contact.smooth_sphere import ContactSphere
 from problems.musculoskeletal.multibody import GROUND
 from problems.musculoskeletal.osim.frames import planar_frame
@@ -51,10 +52,11 @@ class OsimSmoothContact:
 
 
 @dataclass
-class PlanarContactSphere:
+class PlacedContactSphere:
     name: str
     segment: str
-    location: np.ndarray        # (2,) in the segment frame (z dropped: it cannot change the contact)
+    location: np.ndarray        # in the segment frame: (3,), or (2,) in a planar model (z dropped:
+    #                             it cannot change the contact)
     radius: float
     plane: HalfSpace
     parameters: dict            # SmoothSphereHalfSpaceForce parameters
@@ -95,7 +97,16 @@ def ground_plane(source, floor: OsimHalfSpace, body_offsets):
     return HalfSpace((*frame.origin, 0.0), normal, floor.name)
 
 
-def model_contact(sphere: PlanarContactSphere):
+def spatial_ground_plane(source, floor: OsimHalfSpace):
+    """HalfSpace of a ContactHalfSpace fixed to ground, in 3-D: the outward normal is -x of its
+    frame (body-fixed X-Y-Z orientation), as in ground_plane."""
+    if floor.body != GROUND:
+        raise ModelError(f"{source}: ContactHalfSpace {floor.name!r} must be fixed to ground")
+    normal = tuple(float(v) for v in -euler_xyz(floor.orientation)[:, 0])
+    return HalfSpace(tuple(float(v) for v in floor.location), normal, floor.name)
+
+
+def model_contact(sphere: PlacedContactSphere):
     """problems.musculoskeletal.ContactSphere of a placed contact sphere."""
     foot = sphere.segment.rsplit("_", 1)[-1] if sphere.segment[-2:] in ("_r", "_l") else sphere.segment
     keys = ("stiffness", "dissipation", "static_friction", "dynamic_friction", "viscous_friction",

@@ -3,7 +3,7 @@ the file; unsupported content raises ModelError, ignorable content is noted in `
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +11,7 @@ import numpy as np
 from problems.errors import ModelError
 from problems.musculoskeletal.multibody import GROUND
 from problems.musculoskeletal.osim.bodies import parse_body
+from problems.musculoskeletal.osim.constraints import parse_constraints
 from problems.musculoskeletal.osim.contact import parse_contact_geometry
 from problems.musculoskeletal.osim.forces import parse_forces
 from problems.musculoskeletal.osim.joints import parse_joint
@@ -43,6 +44,8 @@ class OsimModel:
     contacts: list
     limit_forces: list
     ignored: list              # human-readable notes on what was ignored and why
+    couplers: list = field(default_factory=list)       # OsimCoupler
+    wrap_objects: dict = field(default_factory=dict)   # body -> names of its wrap objects
 
 
 def parse_osim(path) -> OsimModel:
@@ -50,11 +53,9 @@ def parse_osim(path) -> OsimModel:
     path = Path(path)
     model_el = _model_element(path)
     rd = Reader(path.name)
-    bodies, joints, coordinates = _bodies_and_joints(rd, model_el)
-    constraints = set_objects(model_el.find("ConstraintSet"))
-    if constraints:
-        raise ModelError(f"{path.name}: constraints {[c.tag for c in constraints]} are not supported")
+    bodies, joints, coordinates, wrap_objects = _bodies_and_joints(rd, model_el)
     spheres, half_spaces, ignored = {}, {}, []
+    couplers = parse_constraints(rd, model_el.find("ConstraintSet"), coordinates, ignored)
     for geom in set_objects(model_el.find("ContactGeometrySet")):
         parse_contact_geometry(rd, geom, spheres, half_spaces)
     muscles, actuators, contacts, limit_forces = parse_forces(rd, model_el, spheres, half_spaces,
@@ -65,7 +66,8 @@ def parse_osim(path) -> OsimModel:
     _check_references(path.name, bodies, coordinates, muscles, actuators, spheres, half_spaces,
                       contacts, limit_forces)
     return OsimModel(model_el.get("name", path.stem), str(path), gravity, bodies, joints, coordinates,
-                     muscles, actuators, spheres, half_spaces, contacts, limit_forces, ignored)
+                     muscles, actuators, spheres, half_spaces, contacts, limit_forces, ignored,
+                     couplers, wrap_objects)
 
 
 def _model_element(path):
@@ -83,23 +85,22 @@ def _model_element(path):
 
 
 def _bodies_and_joints(rd, model_el):
-    """(bodies by name, joints with coordinate names, coordinates by name in joint order)."""
-    bodies, joints, wrap_bodies = {}, [], []
+    """(bodies by name, joints with coordinate names, coordinates by name in joint order,
+    wrap object names by body)."""
+    bodies, joints, wrap_objects = {}, [], {}
     for body_el in set_objects(model_el.find("BodySet")):
         if body_el.tag != "Body":
             raise ModelError(f"{rd.where(body_el)}: unsupported body type")
         if body_el.get("name") == GROUND:
             continue
         bodies[body_el.get("name")] = parse_body(rd, body_el)
-        if set_objects(body_el.find("WrapObjectSet")):
-            wrap_bodies.append(body_el.get("name"))
+        wraps = set_objects(body_el.find("WrapObjectSet"))
+        if wraps:
+            wrap_objects[body_el.get("name")] = [w.get("name") for w in wraps]
         legacy_joint = body_el.find("Joint")
         if legacy_joint is not None:
             joints += [parse_joint(rd, j, legacy_child=body_el.get("name"))
                        for j in legacy_joint if isinstance(j.tag, str)]
-    if wrap_bodies:
-        raise ModelError(f"{rd.source}: wrap objects on {wrap_bodies} are not supported "
-                         "(they change muscle paths)")
     joints += [parse_joint(rd, j) for j in set_objects(model_el.find("JointSet"))]
     coordinates = {}
     for joint in joints:
@@ -109,7 +110,7 @@ def _bodies_and_joints(rd, model_el):
             coordinates[coord.name] = coord
     for joint in joints:
         joint.coordinates = [c.name for c in joint.coordinates]
-    return bodies, joints, coordinates
+    return bodies, joints, coordinates, wrap_objects
 
 
 def _ignored_elements(model_el):

@@ -9,10 +9,26 @@ from problems.musculoskeletal.splines import (
 
 def parse_function(rd, holder, what):
     """The single OpenSim Function inside `holder` (e.g. a <function> element); rd: Reader."""
+    return parse_function_element(rd, _single(rd, holder, what), what)
+
+
+def _single(rd, holder, what):
     children = [c for c in holder if isinstance(c.tag, str)]
     if len(children) != 1:
         raise ModelError(f"{rd.source}: {what} expected one function, found {len(children)}")
-    fn = children[0]
+    return children[0]
+
+
+def axis_function(rd, axis_el, what):
+    """The Function element of a TransformAxis: the single child of its <function> (3.x) or its
+    child named "function" (4.x, e.g. <LinearFunction name="function">); None if it has none."""
+    if axis_el.find("function") is not None:
+        return _single(rd, axis_el.find("function"), what)
+    return next((c for c in axis_el if isinstance(c.tag, str) and c.get("name") == "function"), None)
+
+
+def parse_function_element(rd, fn, what):
+    """The callable of one OpenSim Function element `fn`."""
     if fn.tag == "Constant":
         return Constant(rd.number(fn, "value"))
     if fn.tag == "LinearFunction":

@@ -1,5 +1,6 @@
 """OpenSim joints and their coordinates, as in the file: PinJoint, SliderJoint, PlanarJoint,
-WeldJoint and CustomJoint (SpatialTransform axes driven by functions of one coordinate), in the
+UniversalJoint, GimbalJoint, FreeJoint, WeldJoint and CustomJoint (SpatialTransform axes driven
+by functions of one coordinate), each as its SpatialTransform axes, in the
 3.x layout (joint inside the child body, location_in_parent) and the 4.x one (JointSet, socket
 frames, PhysicalOffsetFrame)."""
 from __future__ import annotations
@@ -9,12 +10,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from problems.errors import ModelError
-from problems.musculoskeletal.osim.functions import parse_function, unscaled
+from problems.musculoskeletal.osim.functions import axis_function, parse_function_element, unscaled
 from problems.musculoskeletal.osim.xml_reader import last_name, set_objects
 from problems.musculoskeletal.splines import Constant, LinearFunction
 
 _Z, _X, _Y = np.array([0.0, 0, 1]), np.array([1.0, 0, 0]), np.array([0.0, 1, 0])
 _OPENSIM_DEFAULT_RANGE = (-10.0, 10.0)     # OpenSim Coordinate::constructProperties default <range>
+# The joints with fixed axes, per coordinate in OpenSim's order: (motion, axis in the joint's parent
+# frame). Simbody's mobilizers (Pin: z; Slider: x; Universal: x then the new y; Gimbal and Free:
+# body-fixed X-Y-Z after translations along the parent axes; Planar: z, then x, y translations).
+_FIXED_AXES = {
+    "PinJoint": [("rotation", _Z)],
+    "SliderJoint": [("translation", _X)],
+    "PlanarJoint": [("rotation", _Z), ("translation", _X), ("translation", _Y)],
+    "UniversalJoint": [("rotation", _X), ("rotation", _Y)],
+    "GimbalJoint": [("rotation", _X), ("rotation", _Y), ("rotation", _Z)],
+    "FreeJoint": [("rotation", _X), ("rotation", _Y), ("rotation", _Z),
+                  ("translation", _X), ("translation", _Y), ("translation", _Z)],
+    "WeldJoint": [],
+}
 
 
 @dataclass
@@ -73,30 +87,22 @@ def parse_joint(rd, el, legacy_child=None):
         coord_els = [] if holder is None else [c for c in holder if c.tag == "Coordinate"]
     coords = [_parse_coordinate(rd, c, name) for c in coord_els]
     names = [c.name for c in coords]
-    linear = LinearFunction(1.0, 0.0)
     kind = el.tag
-    if kind == "PinJoint":
-        _expect_coordinates(rd, el, names, 1)
-        axes = [OsimAxis("rotation", _Z, names[0], linear)]
-    elif kind == "SliderJoint":
-        _expect_coordinates(rd, el, names, 1)
-        axes = [OsimAxis("translation", _X, names[0], linear)]
-        coords[0].rotational = False
-    elif kind == "PlanarJoint":
-        _expect_coordinates(rd, el, names, 3)
-        axes = [OsimAxis("rotation", _Z, names[0], linear), OsimAxis("translation", _X, names[1], linear),
-                OsimAxis("translation", _Y, names[2], linear)]
-        coords[1].rotational = coords[2].rotational = False
-    elif kind == "WeldJoint":
-        _expect_coordinates(rd, el, names, 0)
-        axes = []
-    elif kind == "CustomJoint":
+    if kind == "CustomJoint":
         axes = _parse_spatial_transform(rd, el, names)
         for coord in coords:
             coord.rotational = any(a.kind == "rotation" and a.coordinate == coord.name for a in axes)
+    elif kind in _FIXED_AXES:
+        layout = _FIXED_AXES[kind]
+        _expect_coordinates(rd, el, names, len(layout))
+        linear = LinearFunction(1.0, 0.0)
+        axes = [OsimAxis(motion, axis, names[k], linear) for k, (motion, axis) in enumerate(layout)]
+        axes.sort(key=lambda a: a.kind != "rotation")          # rotations first, as CustomJoint
+        for coord, (motion, _) in zip(coords, layout):
+            coord.rotational = motion == "rotation"
     else:
-        raise ModelError(f"{rd.where(el)}: unsupported joint type <{kind}> "
-                         "(supported: PinJoint, PlanarJoint, SliderJoint, WeldJoint, CustomJoint)")
+        raise ModelError(f"{rd.where(el)}: unsupported joint type <{kind}> (supported: "
+                         f"{', '.join(list(_FIXED_AXES) + ['CustomJoint'])})")
     return OsimJoint(name, kind, last_name(parent), last_name(child), parent_frame, child_frame,
                      coords, axes)
 
@@ -144,13 +150,13 @@ def _parse_spatial_transform(rd, el, coordinate_names):
         coordinate = coords[0] if coords else None
         if coordinate is not None and coordinate not in coordinate_names:
             raise ModelError(f"{rd.source}: {what} refers to {coordinate!r}, not a coordinate of the joint")
-        holder = axis_el.find("function")
-        if holder is None:
+        element = axis_function(rd, axis_el, what)
+        if element is None:
             if coordinate is not None:
                 raise ModelError(f"{rd.source}: {what} has a coordinate but no <function>")
             function = Constant(0.0)
         else:
-            function = parse_function(rd, holder, what)
+            function = parse_function_element(rd, element, what)
         if coordinate is None and not isinstance(unscaled(function), Constant):
             raise ModelError(f"{rd.source}: {what} has a non-constant function but no coordinate")
         kind = "rotation" if axis_el.get("name", "").startswith("rotation") else "translation"

@@ -51,3 +51,10 @@ def check_marker_bodies(markers: dict, bodies, source: str):
     unknown = {m.name: m.body for m in markers.values() if m.body not in bodies and m.body != GROUND}
     if unknown:
         raise ModelError(f"{source}: markers on unknown bodies: {unknown}")
+
+
+def model_markers(path) -> dict:
+    """{name: OsimMarker} of the MarkerSet of an .osim model ({} when it has none)."""
+    element, rd = document_element(path, ("Model",))
+    marker_set = element.find("MarkerSet")
+    return {} if marker_set is None else parse_markers(rd, marker_set)

@@ -2,13 +2,12 @@
 and mapped onto problems.musculoskeletal.Muscle."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from problems.errors import ModelError
 from problems.musculoskeletal.muscles.degroote2016 import (TENDON_STRAIN, Muscle,
                                                            tendon_stiffness_from_strain)
-from problems.musculoskeletal.osim.paths import model_point, parse_geometry_path
-from problems.musculoskeletal.paths.points import MusclePath
+from problems.musculoskeletal.osim.paths import parse_geometry_path
 
 NATIVE_MUSCLE = "DeGrooteFregly2016Muscle"
 CONVERTED_MUSCLES = ("Millard2012EquilibriumMuscle", "Millard2012AccelerationMuscle",
@@ -29,21 +28,22 @@ class OsimMuscle:
     kind: str
     parameters: dict
     path: list
+    wraps: list = field(default_factory=list)     # names of the wrap objects of its path
 
 
 def parse_muscle(rd, el):
     """OsimMuscle of a muscle element: the numbers and flags it sets, and its path."""
-    path = parse_geometry_path(rd, el)
+    path, wraps = parse_geometry_path(rd, el)
     parameters = {}
     for key in _MUSCLE_NUMBERS:
         if key in _REQUIRED_NUMBERS or el.find(key) is not None:
             parameters[key] = rd.number(el, key)
     parameters["ignore_passive_fiber_force"] = rd.flag(el, "ignore_passive_fiber_force", False)
-    return OsimMuscle(el.get("name"), el.tag, parameters, path)
+    return OsimMuscle(el.get("name"), el.tag, parameters, path, wraps)
 
 
-def model_muscle(source, muscle: OsimMuscle, points):
-    """problems.musculoskeletal.Muscle of a parsed muscle and its placed path points."""
+def model_muscle(source, muscle: OsimMuscle, path):
+    """problems.musculoskeletal.Muscle of a parsed muscle and its path (a paths.Path)."""
     p = muscle.parameters
     where = f"{source}: muscle {muscle.name!r}"
     if p.get("active_force_width_scale", 1.0) != 1.0:
@@ -64,7 +64,6 @@ def model_muscle(source, muscle: OsimMuscle, points):
             p.get("tendon_strain_at_one_norm_force", TENDON_STRAIN))
     else:
         kwargs.pop("fiber_damping", None)
-    path = MusclePath([model_point(where, point) for point in points])
     try:
         return Muscle(muscle.name, p["max_isometric_force"], p["optimal_fiber_length"],
                       p["tendon_slack_length"], path=path, **kwargs)

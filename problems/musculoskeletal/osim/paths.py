@@ -1,5 +1,6 @@
 """Muscle geometry paths: GeometryPath with PathPoint, ConditionalPathPoint and MovingPathPoint,
-read from the file, placed on the planar segments, and mapped onto problems.musculoskeletal.paths."""
+read from the file, placed on the planar segments (or, in 3-D, on their own bodies), and mapped
+onto problems.musculoskeletal.paths."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -36,16 +37,18 @@ class PlanarPathPoint:
 
 
 def parse_geometry_path(rd, muscle_el):
-    """OsimPathPoints of a muscle's <GeometryPath> (no wrapping, at least two points)."""
+    """(OsimPathPoints, names of the wrap objects) of a muscle's <GeometryPath> (at least two
+    points)."""
     geometry = muscle_el.find("GeometryPath")
     if geometry is None:
         raise ModelError(f"{rd.where(muscle_el)} has no <GeometryPath>")
-    if set_objects(geometry.find("PathWrapSet")):
-        raise ModelError(f"{rd.where(muscle_el)}: path wrapping is not supported")
+    wraps = [last_name(rd.text(w, "wrap_object", "") or rd.text(w, "socket_wrap_object", "")
+                       or w.get("name", "?"))
+             for w in set_objects(geometry.find("PathWrapSet"))]
     path = [_parse_path_point(rd, p) for p in set_objects(geometry.find("PathPointSet"))]
     if len(path) < 2:
         raise ModelError(f"{rd.where(muscle_el)}: a path needs at least 2 points, found {len(path)}")
-    return path
+    return path, wraps
 
 
 def _parse_path_point(rd, el):
@@ -90,3 +93,17 @@ def model_point(where, point: PlanarPathPoint):
         kwargs[name] = function if shift == 0.0 else (lambda v, f=function, c=shift: c + f(v))
         kwargs[f"{name}_coordinate"] = coordinate
     return MovingPathPoint(point.segment, location, **kwargs)
+
+
+def spatial_point(point: OsimPathPoint):
+    """The problems.musculoskeletal.paths point of a path point on its own body (3-D models keep
+    every OpenSim body as a segment, so locations and moving functions carry over unchanged)."""
+    if point.condition is not None:
+        coordinate, lower, upper = point.condition
+        return ConditionalPathPoint(point.body, point.location, coordinate, (lower, upper))
+    if not point.moving:
+        return PathPoint(point.body, point.location)
+    kwargs = {}
+    for axis, (coordinate, function) in point.moving.items():
+        kwargs["xyz"[axis]], kwargs[f"{'xyz'[axis]}_coordinate"] = function, coordinate
+    return MovingPathPoint(point.body, point.location, **kwargs)

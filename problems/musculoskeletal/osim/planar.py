@@ -14,11 +14,12 @@ import numpy as np
 
 from problems.errors import ModelError
 from problems.musculoskeletal.multibody import GROUND
-from problems.musculoskeletal.osim.contact import PlanarContactSphere, ground_plane
+from problems.musculoskeletal.osim.contact import PlacedContactSphere, ground_plane
 from problems.musculoskeletal.osim.document import OsimModel
 from problems.musculoskeletal.osim.frames import PLANAR_TOL, Offset2D, planar_frame
 from problems.musculoskeletal.osim.joints import OsimJoint
 from problems.musculoskeletal.osim.paths import PlanarPathPoint
+from problems.musculoskeletal.osim.tree import check_tree
 
 
 @dataclass
@@ -54,7 +55,7 @@ class PlanarModel:
     coordinates: list           # OsimCoordinate in joint order
     muscles: list               # (OsimMuscle, [PlanarPathPoint])
     actuators: list
-    contacts: list              # PlanarContactSphere
+    contacts: list              # PlacedContactSphere
     limit_forces: list
     ignored: list
     bodies: dict                # every body -> the segment it is part of (welded bodies merged)
@@ -96,22 +97,18 @@ class _Placement:
         return segment, pose, self.segment_z.get(segment, 0.0) + pose.z
 
 
-def _check_tree(osim: OsimModel, source):
-    g = np.asarray(osim.gravity, dtype=float)
-    if abs(g[0]) > PLANAR_TOL or abs(g[2]) > PLANAR_TOL or g[1] > 0:
-        raise ModelError(f"{source}: gravity {g.tolist()} must point along -y")
-    by_child = {}
-    for joint in osim.joints:
-        if joint.child in by_child:
-            raise ModelError(f"{source}: body {joint.child!r} is the child of joints "
-                             f"{by_child[joint.child].name!r} and {joint.name!r} (closed loop)")
-        if joint.child == GROUND:
-            raise ModelError(f"{source}: joint {joint.name!r} has ground as its child")
-        by_child[joint.child] = joint
-    missing = [b for b in osim.bodies if b not in by_child]
-    if missing:
-        raise ModelError(f"{source}: bodies {missing} have no joint")
-    return float(-g[1])
+def _check_planar_content(osim: OsimModel, source):
+    """ModelError for what only the 3-D import supports: wrap objects and constraints."""
+    if osim.wrap_objects:
+        raise ModelError(f"{source}: wrap objects on {list(osim.wrap_objects)} are not supported "
+                         "(they change muscle paths)")
+    if osim.couplers:
+        raise ModelError(f"{source}: constraints {[c.name for c in osim.couplers]} are not "
+                         "supported in a planar import (load_osim(..., dimension=3) eliminates "
+                         "coordinate couplers)")
+    wrapped = [m.name for m in osim.muscles if m.wraps]
+    if wrapped:
+        raise ModelError(f"{source}: muscles {wrapped}: path wrapping is not supported")
 
 
 def _place_joints(osim: OsimModel, source):
@@ -152,7 +149,7 @@ def _place_contacts(osim: OsimModel, source, place):
         if segment == GROUND:
             raise ModelError(f"{source}: ContactSphere {sphere.name!r} is fixed to ground; "
                              "spheres must move with a segment")
-        contacts.append(PlanarContactSphere(
+        contacts.append(PlacedContactSphere(
             force.name, segment, pose.apply(sphere.location[:2]), sphere.radius,
             ground_plane(source, osim.half_spaces[force.half_space], place.body_offsets),
             dict(force.parameters)))
@@ -162,7 +159,8 @@ def _place_contacts(osim: OsimModel, source, place):
 def planarize(osim: OsimModel) -> PlanarModel:
     """Reduce a parsed model to planar segments, joints and paths (see the module docstring)."""
     source = Path(osim.source).name
-    gravity = _check_tree(osim, source)
+    _check_planar_content(osim, source)
+    gravity = check_tree(osim, source)
     joints, place = _place_joints(osim, source)
     segments = {joint.child: _merge_bodies(
         joint.child, [(osim.bodies[b], place.body_offsets[b][1]) for b in place.parts[joint.child]])

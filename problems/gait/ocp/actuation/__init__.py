@@ -15,8 +15,8 @@ from collocation.errors import ProblemDefinitionError
 from problems.gait.ocp.actuation.base import Actuation, MotionGuess
 from problems.gait.ocp.actuation.coordinate_actuators import CoordinateActuators
 from problems.gait.ocp.actuation.ideal import JointTorques, Reserves, Residuals
-from problems.gait.ocp.actuation.muscles import (MIN_ACTIVATION, CompliantTendonMuscles, Muscles,
-                                                 RigidTendonMuscles)
+from problems.gait.ocp.actuation.muscles import CompliantTendonMuscles, Muscles, RigidTendonMuscles
+from problems.musculoskeletal.muscles.degroote2016 import MIN_ACTIVATION
 
 PRESETS = ("compliant", "rigid", "torque")
 

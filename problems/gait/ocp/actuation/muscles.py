@@ -20,7 +20,6 @@ from problems.gait.analysis.static_optimization import solve_static_optimization
 from problems.gait.ocp.actuation.base import Actuation, MotionGuess
 from problems.gait.ocp.naming import name
 
-MIN_ACTIVATION = 0.01           # De Groote 2016 bound activations away from 0
 INITIAL_ACTIVATION = 0.1        # default guess of activations and excitations
 TENDON_FORCE_BOUND = 5.0        # normalized tendon force (5 x max isometric force)
 TENDON_FORCE_RATE_BOUND = 100.0  # 1/s (normalized force per second)
@@ -39,8 +38,9 @@ class Muscles(Actuation):
         self.velocities = -ca.mtimes(self.moment_arms.T, gp.qd)     # = d lmt/dt, shares the arms
         activation, excitation, forces = [], [], []
         for i, muscle in enumerate(model.muscles):
-            a = gp.add_state(name("act", muscle.name), MIN_ACTIVATION, 1.0, INITIAL_ACTIVATION, 1.0)
-            e = gp.add_control(name("exc", muscle.name), MIN_ACTIVATION, 1.0, INITIAL_ACTIVATION, 1.0)
+            lower = muscle.min_activation
+            a = gp.add_state(name("act", muscle.name), lower, 1.0, INITIAL_ACTIVATION, 1.0)
+            e = gp.add_control(name("exc", muscle.name), lower, 1.0, INITIAL_ACTIVATION, 1.0)
             gp.ocp.set_der(a, muscle.activation_rate(e, a))
             activation.append(a)
             excitation.append(e)
@@ -69,11 +69,12 @@ class Muscles(Actuation):
         """Static optimization (min Σ a², force-length-velocity muscles with rigid tendons) of the
         joint moments the motion needs; the muscles' moments leave ``motion.remaining``."""
         rows = [gp.coordinates.index(c) for c in gp.joints]
+        lower = np.array([m.min_activation for m in gp.model.muscles])
         optimum = solve_static_optimization(gp.model, motion.q, motion.qd, motion.remaining,
                                             coordinates=gp.joints, force_model="flv",
                                             reserve_optimal_force=GUESS_RESERVE_STRENGTH,
-                                            min_activation=MIN_ACTIVATION, include_passive=False)
-        activation = np.clip(optimum.activations[self.names].to_numpy(dtype=float), MIN_ACTIVATION, 1.0)
+                                            min_activation=min(lower), include_passive=False)
+        activation = np.clip(optimum.activations[self.names].to_numpy(dtype=float), lower, 1.0)
         motion.remaining[:, rows] -= optimum.muscle_moments[gp.joints].to_numpy(dtype=float)
         columns = {}
         for k, m in enumerate(self.names):
