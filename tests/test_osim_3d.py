@@ -6,12 +6,14 @@ import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from opensim_data import MOCO_3D, needs_moco_3d
 from problems.errors import ModelError
 from problems.musculoskeletal import operators
 from problems.musculoskeletal.osim import OsimImportWarning, load_osim
+from problems.musculoskeletal.osim import parse_osim
 from problems.musculoskeletal.osim.component_sets import MOCO_3D_SPHERE_LIFT
 
 pytestmark = needs_moco_3d
@@ -39,6 +41,139 @@ def model():
 @pytest.fixture(scope="module")
 def document():
     return ET.parse(MODEL).getroot().find("Model")
+
+
+@pytest.fixture(scope="module")
+def walk(model):
+    """coordinates.sto (IK + RRA, 1 kHz) as (time (n,), q (n, nq)) in the model's order; the file
+    has no mtp columns (0, as OpenSim's default)."""
+    lines = (MOCO_3D / "coordinates.sto").read_text().splitlines()
+    table = pd.read_csv(MOCO_3D / "coordinates.sto", sep="\t", skiprows=lines.index("endheader") + 1)
+    values = {c.split("/")[-2]: table[c].to_numpy() for c in table.columns if c.endswith("/value")}
+    assert sorted(set(model.coordinate_names) - set(values)) == ["mtp_angle_l", "mtp_angle_r"]
+    q = np.column_stack([values.get(c, np.zeros(len(table))) for c in model.coordinate_names])
+    return table["time"].to_numpy(), q
+
+
+def _poses(q, model):
+    """World (R, p) of every body, with numpy, straight from the parsed joint descriptions:
+    parent offset frame, translations along its axes, rotations body-fixed in file order
+    (Simbody's FunctionBasedMobilizer), inverse child offset frame (OpenSim's composition)."""
+    osim = parse_osim(MODEL)
+    values = dict(zip(model.coordinate_names, q))
+    values.update({c.dependent: float(c.function(values[c.independent])) for c in osim.couplers})
+    poses = {"ground": (np.eye(3), np.zeros(3))}
+    pending = list(osim.joints)
+    while pending:
+        joint = next(j for j in pending if j.parent in poses)
+        pending.remove(joint)
+        R, p = poses[joint.parent]
+        frame_R = R @ _euler(joint.parent_frame.orientation)
+        origin = p + R @ joint.parent_frame.location
+        for axis in joint.axes:
+            amount = float(axis.function(values[axis.coordinate] if axis.coordinate else 0.0))
+            if axis.kind == "translation":
+                origin = origin + frame_R @ (axis.axis * amount)
+        for axis in joint.axes:
+            if axis.kind == "rotation":
+                amount = float(axis.function(values[axis.coordinate] if axis.coordinate else 0.0))
+                frame_R = frame_R @ _rodrigues(axis.axis, amount)
+        child_R = frame_R @ _euler(joint.child_frame.orientation).T
+        poses[joint.child] = (child_R, origin - child_R @ joint.child_frame.location)
+    return osim, poses
+
+
+def _rodrigues(axis, angle):
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def _euler(angles):
+    return (_rodrigues(np.eye(3)[0], angles[0]) @ _rodrigues(np.eye(3)[1], angles[1])
+            @ _rodrigues(np.eye(3)[2], angles[2]))
+
+
+@pytest.mark.parametrize("frame", [0, 400, 1100])
+def test_bodies_markers_and_centre_of_mass_match_a_numpy_forward_kinematics(model, walk, frame):
+    q = walk[1][frame]
+    osim, poses = _poses(q, model)
+    for body, (R, p) in poses.items():
+        if body != "ground":
+            position, orientation = model.segment_pose(body, q)
+            assert np.allclose(np.array(position).ravel(), p, atol=1e-12)
+            assert np.allclose(np.array(orientation), R, atol=1e-12)
+    total = sum(b.mass for b in osim.bodies.values())
+    com = sum(b.mass * (poses[n][0] @ b.com + poses[n][1]) for n, b in osim.bodies.items()) / total
+    assert np.allclose(np.array(model.center_of_mass(q)).ravel(), com, atol=1e-12)
+    markers = np.array(model.marker_positions(q))
+    for k, marker in enumerate(model.markers):
+        R, p = poses[marker.segment]
+        assert np.allclose(markers[:, k], R @ marker.location + p, atol=1e-12)
+
+
+def test_model_markers_placed_by_the_walk_lie_within_ik_distance_of_the_measured_ones(model, walk):
+    """RMS and maximum distance per marker over the walk (a wrong axis, order or sign of any joint
+    shows up as decimetres); the measured markers are 2.1 cm above the model's on average, the
+    offset for which Moco's example raises its contact spheres by 2 cm."""
+    from problems.gait.data.io import read_trc
+    trc = read_trc(MOCO_3D / "markers_walk.trc")[0]
+    time, q = walk
+    trc = trc[(trc.time >= time[0] - 1e-9) & (trc.time <= time[-1] + 1e-9)]
+    rows = np.searchsorted(time, trc.time.to_numpy() - 1e-9)
+    assert np.allclose(time[rows], trc.time, atol=1e-6)
+    names = [m for m in model.marker_names if f"{m}_x" in trc.columns]
+    assert len(names) == 41
+    index = [model.marker_names.index(n) for n in names]
+    placed = np.stack([np.array(model.marker_positions(q[r]))[:, index].T for r in rows])
+    measured = np.stack([trc[[f"{n}_{a}" for a in "xyz"]].to_numpy() for n in names], axis=1)
+    error = placed - measured
+    distance = np.linalg.norm(error, axis=2)
+    rms, worst = np.sqrt(np.mean(distance ** 2, axis=0)), distance.max(axis=0)
+    report = {n: (round(100 * r, 1), round(100 * w, 1)) for n, r, w in zip(names, rms, worst)}
+    assert rms.max() < 0.06 and worst.max() < 0.10, report          # cm: (RMS, max) per marker
+    assert np.sqrt(np.mean(distance ** 2)) < 0.035, report
+    assert np.mean(error[..., 1]) == pytest.approx(-0.021, abs=0.005)
+    pelvis = [names.index(n) for n in ("R.ASIS", "L.ASIS", "S2")]
+    assert rms[pelvis].max() < 0.02, report
+
+
+def _polynomial(element):
+    return [float(v) for v in element.find("coefficients").text.split()]
+
+
+def test_walker_knee_follows_its_polynomials(model, document):
+    """Tibia frame in the femur's joint frame against the file's functions evaluated with numpy:
+    rotations x, z, y of knee_angle_r (Linear, Polynomial, Polynomial) body-fixed, translations
+    scale * polynomial(knee_angle_r) along x, y, z."""
+    joint = next(j for j in document.find("JointSet/objects") if j.get("name") == "walker_knee_r")
+    axes = joint.find("SpatialTransform").findall("TransformAxis")
+    kinds = [next(c for c in a if c.get("name") == "function").tag for a in axes]
+    assert kinds == ["LinearFunction"] + ["PolynomialFunction"] * 2 + ["MultiplierFunction"] * 3
+    frames = {f.get("name"): f for f in joint.find("frames")}
+    parent, child = (frames[joint.find(s).text.strip()] for s in ("socket_parent_frame",
+                                                                  "socket_child_frame"))
+    vector = lambda frame, tag: np.array([float(v) for v in frame.find(tag).text.split()])  # noqa: E731
+    q = np.zeros(model.nq)
+    knee = model.coordinate_index("knee_angle_r")
+    for angle in (0.0, 0.4, 1.1, 2.0):
+        q[knee] = angle
+        angles = [angle] + [np.polyval(_polynomial(axes[k].find("PolynomialFunction")), angle)
+                            for k in (1, 2)]
+        rotation = np.eye(3)
+        for axis, value in zip(axes[:3], angles):
+            rotation = rotation @ _rodrigues(vector(axis, "axis"), value)
+        shift = sum(float(a.find("MultiplierFunction/scale").text) * vector(a, "axis")
+                    * np.polyval(_polynomial(a.find("MultiplierFunction/function/PolynomialFunction")), angle)
+                    for a in axes[3:])
+        (p_f, R_f), (p_t, R_t) = ((np.array(x[0]).ravel(), np.array(x[1])) for x in
+                                  (model.segment_pose("femur_r", q), model.segment_pose("tibia_r", q)))
+        frame_R = R_f @ _euler(vector(parent, "orientation"))
+        frame_p = p_f + R_f @ vector(parent, "translation")
+        child_R = R_t @ _euler(vector(child, "orientation"))
+        child_p = p_t + R_t @ vector(child, "translation")
+        assert np.allclose(frame_R.T @ (child_p - frame_p), shift, atol=1e-12)
+        assert np.allclose(frame_R.T @ child_R, rotation, atol=1e-12)
+    assert np.abs(shift).max() > 0.003              # the knee's centre moves by millimetres
 
 
 def test_every_body_joint_force_and_marker_of_the_file_is_in_the_model(model, document):
