@@ -251,3 +251,139 @@ def test_ocp_bounds_excitations_and_activations_by_each_muscles_min_activation()
         gp = build_gait_ocp(m, 0.5, actuation="rigid")
         bounds = {v.name: v.lb[0] for v in list(gp.ocp.controls) + list(gp.ocp.states)}
         assert bounds["exc_soleus_r"] == bounds["act_soleus_r"] == lower
+
+
+# ----------------------------------------------------------------------------- muscle paths
+def _numpy_polynomial(coefficients, order, x):
+    """MultivariatePolynomialFunction by its definition: exponent tuples with sum <= order in
+    lexicographic order (the first argument's exponent varying slowest), sum c_k prod x_i^e_i."""
+    import itertools
+    exponents = [e for e in itertools.product(range(order + 1), repeat=len(x)) if sum(e) <= order]
+    assert len(exponents) == len(coefficients)
+    return sum(c * np.prod(np.power(x, e)) for c, e in zip(coefficients, exponents))
+
+
+@pytest.mark.parametrize("frame", [100, 600, 1200])
+def test_function_based_path_lengths_equal_the_polynomials_evaluated_with_numpy(model, walk, frame):
+    q = walk[1][frame]
+    values = dict(zip(model.coordinate_names, q))
+    lengths = dict(zip(model.muscle_names, np.array(model.muscle_tendon_lengths(q)).ravel()))
+    paths = ET.parse(PATHS).getroot().find("Set_FunctionBasedPath_/objects")
+    assert len(paths) == 80 == len(lengths)
+    for path in paths:
+        function = path.find("length_function/MultivariatePolynomialFunction")
+        x = [values[c.split("/")[-1]] for c in path.find("coordinate_paths").text.split()]
+        expected = _numpy_polynomial([float(v) for v in function.find("coefficients").text.split()],
+                                     int(function.find("order").text), np.array(x))
+        assert lengths[path.get("name").split("/")[-1]] == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def arms_over_the_walk(model, walk):
+    """{(muscle, coordinate): moment arms (m) every 25 ms of the walk}."""
+    q = walk[1][::25]
+    arms = np.stack([np.array(model.moment_arms(qk)) for qk in q])
+    return lambda muscle, coordinate: arms[:, model.coordinate_index(coordinate),
+                                           model.muscle_names.index(muscle)]
+
+
+@pytest.mark.parametrize("muscles, coordinate, sign", [
+    (("glmed1_r", "glmed2_r", "glmed3_r", "glmin1_r", "tfl_r"), "hip_adduction_r", -1),   # abduct
+    (("addlong_r", "addbrev_r", "grac_r"), "hip_adduction_r", +1),                          # adduct
+    (("glmax1_r", "glmax2_r", "glmax3_r", "bflh_r", "semimem_r"), "hip_flexion_r", -1),   # extend
+    (("iliacus_r", "psoas_r", "recfem_r"), "hip_flexion_r", +1),                           # flex
+    (("bflh_r", "bfsh_r", "semimem_r", "semiten_r", "gasmed_r"), "knee_angle_r", +1),     # flex knee
+    (("vaslat_r", "vasmed_r", "vasint_r", "recfem_r"), "knee_angle_r", -1),               # extend
+    (("soleus_r", "gasmed_r", "gaslat_r"), "ankle_angle_r", -1),                           # plantarflex
+    (("tibant_r", "edl_r"), "ankle_angle_r", +1),                                          # dorsiflex
+    (("glmed1_l", "addlong_l", "soleus_l", "tibant_l", "semimem_l"),
+     ("hip_adduction_l", "hip_adduction_l", "ankle_angle_l", "ankle_angle_l", "knee_angle_l"),
+     (-1, +1, -1, +1, +1)),                                                                # left side
+])
+def test_main_muscles_act_with_their_anatomical_sign_over_the_whole_walk(arms_over_the_walk,
+                                                                          muscles, coordinate, sign):
+    coordinates = coordinate if isinstance(coordinate, tuple) else (coordinate,) * len(muscles)
+    signs = sign if isinstance(sign, tuple) else (sign,) * len(muscles)
+    for muscle, c, s in zip(muscles, coordinates, signs):
+        arms = s * arms_over_the_walk(muscle, c)
+        assert arms.min() > 0.002, (muscle, c, arms.min())       # at least 2 mm all the way
+
+
+# ----------------------------------------------------------------------------- contact
+def _equilibrium(model, slope=0.0):
+    """Feet flat, legs straight and the body leaning forward by x0 (pelvis tilt -x0, ankles
+    dorsiflexed by x0; the joints' moments would hold the posture), the lean, pelvis list x1 and
+    height x2 solved (Newton) so that the model stands still on its 12 spheres: the pelvis tilt,
+    list and ty residuals vanish. On a slope rising along +x the smooth friction has no stiction,
+    so the model creeps down the slope at the speed x3 (solved with the pelvis tx residual) at
+    which friction balances it."""
+    import casadi as ca
+    index = model.coordinate_index
+    unknowns = ["pelvis_tilt", "pelvis_list", "pelvis_ty"] + (["pelvis_tx"] if slope else [])
+    x = ca.SX.sym("x", len(unknowns))
+    q, qd = [0.0] * model.nq, [0.0] * model.nq
+    q[index("pelvis_tilt")], q[index("pelvis_list")], q[index("pelvis_ty")] = -x[0], x[1], x[2]
+    q[index("ankle_angle_r")] = q[index("ankle_angle_l")] = x[0]
+    if slope:
+        qd[index("pelvis_tx")], qd[index("pelvis_ty")] = -x[3] * np.cos(slope), -x[3] * np.sin(slope)
+    q, qd = ca.vertcat(*q), ca.vertcat(*qd)
+    residual = model.dynamics_residual(q, qd, ca.DM.zeros(model.nq), ca.DM.zeros(model.nq))
+    equations = ca.Function("pelvis", [x], [ca.vertcat(*[residual[index(n)] for n in unknowns])])
+    start = [0.1, 0.0, 0.985] + ([0.0] if slope else [])
+    solution = ca.rootfinder("stand", "newton", equations, {"abstol": 1e-9})(start)
+    assert np.abs(np.array(equations(solution))).max() < 1e-6
+    pose = ca.Function("pose", [x], [q, qd])(solution)
+    return np.array(solution).ravel(), np.array(pose[0]).ravel(), np.array(pose[1]).ravel()
+
+
+def test_model_standing_on_its_twelve_spheres_carries_its_weight_under_its_centre_of_mass(model):
+    _, q, qd = _equilibrium(model)
+    weight = model.body_mass * model.gravity
+    reactions = model.contact_forces(q, qd)
+    total = sum(np.array(r.force).ravel() for r in reactions.values())
+    assert total[1] == pytest.approx(weight, rel=0.01) and np.abs(total[[0, 2]]).max() < 1e-6 * weight
+    for foot, reaction in reactions.items():                     # both feet share the load
+        assert 0.4 < float(reaction.force[1]) / weight < 0.6, foot
+    cop = sum(np.array(r.center_of_pressure).ravel() * float(r.force[1])
+              for r in reactions.values()) / total[1]
+    com = np.array(model.center_of_mass(q)).ravel()
+    assert np.allclose(cop[[0, 2]], com[[0, 2]], atol=1e-4)     # moment balance: COP under COM
+    for sphere in model.contacts:                                # flat feet, all spheres
+        centre = np.array(model.point_position(sphere.segment, sphere.location, q)).ravel()
+        depth = sphere.radius - centre[1]
+        assert 0.005 < depth < 0.012, sphere.name                # sink by millimetres
+        # Hertz force at rest (smooth_sphere's docstring, Hunt-Crossley factor 1), by hand
+        k = sphere.stiffness ** (2 / 3) / 2
+        hertz = (4 / 3 * k * np.sqrt(sphere.radius * k) * (depth ** 2 + sphere.derivative_smoothing)
+                 ** 0.75 * (0.5 + 0.5 * np.tanh(sphere.hertz_smoothing * depth)))
+        switch = 0.5 + 0.5 * np.tanh(sphere.hunt_crossley_smoothing * 2 / (3 * sphere.dissipation))
+        force = np.array(reactions[sphere.foot].elements[sphere.name]).ravel()
+        assert force[1] == pytest.approx(hertz * switch, rel=1e-9)
+
+
+def test_friction_holds_the_model_on_a_gentle_slope(model):
+    from problems.musculoskeletal.contact.base import HalfSpace
+    slope = np.arctan(0.05)                                       # 5 % grade
+    tilted = model.copy()
+    normal = (-np.sin(slope), np.cos(slope), 0.0)
+    for sphere in tilted.contacts:
+        sphere.plane = HalfSpace((0.0, 0.0, 0.0), normal, "slope")
+    tilted.invalidate()
+    solution, q, qd = _equilibrium(tilted, slope)
+    weight = model.body_mass * model.gravity
+    total = sum(np.array(r.force).ravel() for r in tilted.contact_forces(q, qd).values())
+    along = np.array([np.cos(slope), np.sin(slope), 0.0])
+    assert total @ np.array(normal) == pytest.approx(weight * np.cos(slope), rel=0.01)
+    assert total @ along == pytest.approx(weight * np.sin(slope), rel=0.01)
+    # the creep speed v at which the friction law (smooth_sphere's docstring, mu_s = mu_d = 0.8,
+    # mu_v = 0.5 s/m, v_t = 0.2 m/s, slip smoothing 1e-5 (m/s)^2) gives mu v / v_s = tan(slope)
+    sphere = model.contacts[0]
+    speeds = np.linspace(1e-4, 0.05, 200001)
+    slip = np.sqrt(speeds ** 2 + sphere.derivative_smoothing)
+    ratio = slip / sphere.transition_velocity
+    mu = (ratio / (1 + ratio ** 8) ** 0.125 * (sphere.dynamic_friction + 2 * (
+        sphere.static_friction - sphere.dynamic_friction) / (1 + ratio ** 2))
+        + sphere.viscous_friction * slip)
+    creep = speeds[np.argmin(np.abs(mu * speeds / slip - np.tan(slope)))]
+    assert solution[3] == pytest.approx(creep, rel=1e-3)
+    assert solution[3] < 0.1 * sphere.transition_velocity          # held: a creep of ~1 cm/s
