@@ -387,3 +387,76 @@ def test_friction_holds_the_model_on_a_gentle_slope(model):
     creep = speeds[np.argmin(np.abs(mu * speeds / slip - np.tan(slope)))]
     assert solution[3] == pytest.approx(creep, rel=1e-3)
     assert solution[3] < 0.1 * sphere.transition_velocity          # held: a creep of ~1 cm/s
+
+
+# ----------------------------------------------------------------------------- bad input
+def _changed(tmp_path, source, old, new, count=1):
+    text = source.read_text()
+    assert old in text
+    path = tmp_path / source.name
+    path.write_text(text.replace(old, new, count))
+    return path
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("PinJoint", "EllipsoidJoint", r"subject_walk_scaled.osim: <EllipsoidJoint name=\"ankle_r\">: "
+                                   r"unsupported joint type <EllipsoidJoint>"),
+    ("SimmSpline", "StepFunction", r"subject_walk_scaled.osim: joint 'patellofemoral_r' rotation1 "
+                                   r"uses the unsupported function <StepFunction>"),
+    ("<independent_coordinate_names>knee_angle_r<",
+     "<independent_coordinate_names>knee_angle_r hip_flexion_r<",
+     r"subject_walk_scaled.osim: <CoordinateCouplerConstraint name=\"patellofemoral_knee_angle_r_con\">"
+     r": 2 independent coordinates \['knee_angle_r', 'hip_flexion_r'\]"),
+    ("<socket_parent_frame>femur_r_offset<", "<socket_parent_frame>femur_r_frame<",
+     r"subject_walk_scaled.osim: joint 'walker_knee_r' parent refers to unknown body or frame "
+     r"'femur_r_frame'"),
+    ("<socket_parent>/bodyset/femur_r<", "<socket_parent>/bodyset/thigh_r<",
+     r"subject_walk_scaled.osim: joint 'hip_r' child refers to unknown body or frame 'thigh_r'"),
+])
+def test_bad_model_files_raise_model_errors_naming_file_and_element(tmp_path, old, new, message):
+    changed = _changed(tmp_path, MODEL, old, new, -1 if old in ("PinJoint", "SimmSpline") else 1)
+    with pytest.raises(ModelError, match=message):
+        load_osim(changed, dimension=3, path_set=PATHS)
+
+
+def test_bad_set_files_and_options_raise_model_errors_naming_them(tmp_path):
+    paths = _changed(tmp_path, PATHS, '"/forceset/soleus_r"', '"/forceset/soleus_x"')
+    with pytest.raises(ModelError, match=r"subject_walk_scaled_FunctionBasedPathSet.xml: the path "
+                                         r"set names muscles the model lacks: \['soleus_x'\]"):
+        load_moco_3d(path_set=paths)
+    forces = _changed(tmp_path, FORCES[1], "-1.0*qdot", "-1.0*qdotx")
+    with pytest.raises(ModelError, match=r"subject_walk_scaled_ExpressionBasedCoordinateForceSet.xml"
+                                         r": ExpressionBasedCoordinateForce .* unknown .*qdotx"):
+        load_moco_3d(force_sets=[FORCES[0], forces])
+    with pytest.raises(ModelError, match=r"subject_walk_scaled.osim: muscle 'addbrev_r' wraps over "
+                                         r"'AB_at_femshaft_r': wrap objects are not supported"):
+        load_moco_3d(path_set=None)
+    with pytest.raises(ModelError, match="need dimension=3"):
+        load_osim(MODEL, path_set=PATHS)
+    with pytest.raises(ModelError, match=r"wrap objects on \['pelvis', 'femur_r'"):
+        load_osim(MODEL)                                     # the planar import refuses 3-D content
+
+
+# ----------------------------------------------------------------------------- build time
+def test_import_and_per_point_functions_with_derivatives_build_within_ten_cpu_seconds():
+    """Import, then the implicit dynamics residual of one collocation point (rigid-tendon muscle
+    forces through the moment arms, contact, passive forces), its Jacobian and its Lagrangian
+    Hessian: the issue's budget is 10 s (CPU time, so that other processes on the machine do not
+    count)."""
+    import casadi as ca
+    start = time.process_time()
+    model = load_moco_3d()
+    n = model.nq
+    q, qd, qdd, tau = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd", "tau"))
+    a = ca.SX.sym("a", model.nm)
+    lengths, arms = model.muscle_tendon_lengths(q), model.moment_arms(q)
+    speeds = -ca.mtimes(arms.T, qd)
+    forces = ca.vertcat(*[m.rigid_tendon_force(a[i], lengths[i], speeds[i])
+                          for i, m in enumerate(model.muscles)])
+    residual = model.dynamics_residual(q, qd, qdd, tau + ca.mtimes(arms, forces))
+    x, multipliers = ca.vertcat(q, qd, qdd, tau, a), ca.SX.sym("lambda", n)
+    jacobian = ca.Function("J", [x], [ca.jacobian(residual, x)])
+    hessian = ca.Function("H", [x, multipliers], [ca.hessian(ca.dot(multipliers, residual), x)[0]])
+    elapsed = time.process_time() - start
+    assert jacobian.n_instructions() > 0 and hessian.n_instructions() > 0
+    assert elapsed < 10.0, f"{elapsed:.1f} s"
