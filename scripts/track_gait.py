@@ -83,7 +83,8 @@ def parse_arguments(argv=None):
 
 def imported_model(args):
     """The model of ``--model`` with its sets; torque-driven: no muscles, reserves."""
-    from problems.musculoskeletal.osim import load_osim, operators
+    from problems.musculoskeletal import operators
+    from problems.musculoskeletal.osim import load_osim
     model = load_osim(args.model, dimension=3, path_set=args.path_set, force_sets=args.force_set,
                       contact_geometry_sets=args.contact_geometry_set, sphere_lift=args.sphere_lift)
     if args.torque_driven:

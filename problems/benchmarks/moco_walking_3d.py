@@ -40,7 +40,7 @@ from problems.gait.ocp.motion_tracking import (MotionTrackingSetup, build_motion
 from problems.gait.ocp.naming import name
 from problems.gait.ocp.reference import TrackingReference, reference_from_opensim
 from problems.musculoskeletal.osim import OsimImportWarning, load_osim
-from problems.musculoskeletal.osim import operators
+from problems.musculoskeletal import operators
 
 DATA_3D = Path(__file__).resolve().parents[3] / "shared" / "data" / "opensim" / "moco_3d_walking"
 MODEL_FILE = "subject_walk_scaled.osim"
@@ -91,9 +91,9 @@ def base_model_3d(data_dir: Path = DATA_3D):
 
 def torque_model_3d(model):
     """Toe actuators, no muscles, reserves (``runTrackingStudy(model, false)``)."""
-    model = operators.add_coordinate_actuators(
-        model, {c: TOE_ACTUATOR["optimal_force"] for c in TOE_COORDINATES},
-        bound=TOE_ACTUATOR["bound"], suffix="_actuator")
+    bound = TOE_ACTUATOR["bound"]
+    model = operators.add_coordinate_actuators(model, TOE_COORDINATES, TOE_ACTUATOR["optimal_force"],
+                                               -bound, bound)
     model = operators.remove_muscles(model)
     return operators.add_reserves(model, RESERVES["optimal_force"], RESERVES["bound"],
                                   skip_existing=True, skip_ground_children=True)

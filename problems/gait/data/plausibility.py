@@ -44,8 +44,10 @@ META_LIMITS = {
     "stance_fraction": (0.5, 0.95, "of the cycle"), "cycles": (1.0, 1e4, "cycles"),
 }
 #: OpenSim coordinate -> (gait-table column, sign): the model angles the limits apply to
-OPENSIM_ANGLES = {"hip_flexion": ("hip_flexion", 1.0), "knee_angle": ("knee_flexion", -1.0),
-                  "ankle_angle": ("ankle_dorsiflexion", 1.0)}
+#: OpenSim coordinate -> gait-table column whose limits bound its magnitude (models differ in sign:
+#: gait2392's knee_angle is negative in flexion, the Rajagopal et al. 2016 walker knee's positive).
+OPENSIM_ANGLES = {"hip_flexion": "hip_flexion", "knee_angle": "knee_flexion",
+                  "ankle_angle": "ankle_dorsiflexion"}
 
 
 def _limits_of(column: str):
@@ -92,27 +94,27 @@ def check_sd(data, source: str) -> None:
 
 
 def check_angle_units(frame, columns, source: str, in_degrees: bool) -> None:
-    """OpenSim joint angles (radians in `frame`) within the gait-table limits, and moving by more
-    than pi degrees somewhere (a gait never stays within +-3 deg at every joint): mislabelled
-    ``inDegrees`` is refused with the likely cause."""
+    """OpenSim joint angles (radians in `frame`) within the magnitude of the gait-table limits,
+    and moving by more than pi degrees somewhere (a gait never stays within +-3 deg at every
+    joint): mislabelled ``inDegrees`` is refused with the likely cause."""
     checked = []
     for column in columns:
         name = column.strip("/").split("/")[-2] if "/" in column.strip("/") else column
         base, side = (name[:-2], name[-2:]) if name.endswith(("_r", "_l")) else (name, "")
         if base not in OPENSIM_ANGLES:
             continue
-        table_column, sign = OPENSIM_ANGLES[base]
-        degrees = sign * np.degrees(np.asarray(frame[column], dtype=float))
-        low, high = COLUMN_LIMITS[table_column]
-        outside = np.flatnonzero((degrees < low) | (degrees > high))
+        table_column = OPENSIM_ANGLES[base]
+        degrees = np.degrees(np.asarray(frame[column], dtype=float))
+        bound = max(abs(limit) for limit in COLUMN_LIMITS[table_column])
+        outside = np.flatnonzero(np.abs(degrees) > bound)
         if outside.size:
             i = outside[np.argmax(np.abs(degrees[outside]))]
-            value, unit = (degrees[i] / sign, "deg") if in_degrees else (np.radians(degrees[i]) / sign, "rad")
+            value, unit = (degrees[i], "deg") if in_degrees else (np.radians(degrees[i]), "rad")
             hint = "check the units" if in_degrees else "the file says inDegrees=no: are they degrees?"
             raise DataError(f"{source}: column '{column}' = {value:g} {unit} at time "
                             f"{frame['time'].iloc[i]:g} s is outside the plausible range of "
-                            f"{table_column}{side} ({low:g} to {high:g} deg); {hint}")
-        checked.append(np.abs(degrees).max())
+                            f"{table_column}{side} (magnitude up to {bound:g} deg); {hint}")
+    checked.append(np.abs(degrees).max())
     if in_degrees and checked and max(checked) <= np.pi:
         raise DataError(f"{source}: the joint angles never exceed {np.pi:.2f} degrees although the "
                         "file says inDegrees=yes: they look like radians")

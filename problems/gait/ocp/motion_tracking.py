@@ -8,8 +8,9 @@ of the data, and the cost is Moco's, term by term (OpenSim/Moco/MocoGoal; MocoTr
       + w_f ∫ Σ_feet |F - F̂|² dt / (m g)                             MocoContactTrackingGoal
 
 over every coordinate of the model, coupled ones included (MocoTrack tracks the coupled
-coordinates' values appended to the data: a dependent coordinate is its function of the
-independent one), with the reference speeds the time derivatives of the reference coordinates
+coordinates' values appended to the data, ``TabOpAppendCoupledCoordinateValues``: a dependent
+coordinate's reference is its coupler function of the independent coordinate's data, whatever the
+file holds for it), with the reference speeds the time derivatives of the reference coordinates
 (MocoTrack's ``track_reference_position_derivatives``), per-coordinate weights 1 unless set (0
 for coordinates the data lacks), the controls every actuation block's unitless controls (excitations, coordinate
 actuators), F the sum of a foot's contact forces and F̂ the ExternalLoads force applied to that
@@ -63,7 +64,7 @@ class MotionTrackingSetup:
 def reference_symbolic(reference: TrackingReference, gp: GaitOCP, samples: int = REFERENCE_SAMPLES):
     """(q̂, q̂̇ in the order of ``model.full_coordinate_names``, {foot: F̂ (N)}) as SX of the OCP's
     time: linear interpolants of dense samples of the reference's splines; coordinates without
-    data are 0."""
+    data are 0; coupled coordinates follow their independent coordinate's reference."""
     grid = np.linspace(0.0, reference.duration, samples)
     t = gp.ocp.t - gp.ocp.t0
 
@@ -84,15 +85,22 @@ def reference_symbolic(reference: TrackingReference, gp: GaitOCP, samples: int =
     for side, columns in tracked.items():
         grf[side] = stacked[row:row + len(columns)]
         row += len(columns)
-    full = gp.model.full_coordinate_names
-    return (spline("q_ref", [coordinate(c, 0) for c in full]),
-            spline("qd_ref", [coordinate(c, 1) for c in full]), grf)
+    independent = gp.model.coordinate_names
+    q_ref, qd_ref = gp.model.full_coordinates(spline("q_ref", [coordinate(c, 0) for c in independent]),
+                                              spline("qd_ref", [coordinate(c, 1) for c in independent]))
+    return q_ref, qd_ref, grf
+
+
+def _has_data(gp: GaitOCP, reference, coordinate: str) -> bool:
+    """Whether the reference gives the coordinate (a coupled one: its independent coordinate)."""
+    coupler = gp.model.couplers.get(coordinate)
+    return name("q", coupler.independent if coupler else coordinate) in reference.signals
 
 
 def _weights(gp: GaitOCP, reference, chosen: dict):
     """Per-coordinate weights of every coordinate (1, or 0 without data, unless chosen); None when
     all are 1."""
-    weights = [chosen.get(c, 1.0 if name("q", c) in reference.signals else 0.0)
+    weights = [chosen.get(c, 1.0 if _has_data(gp, reference, c) else 0.0)
                for c in gp.model.full_coordinate_names]
     return None if all(w == 1.0 for w in weights) else weights
 
