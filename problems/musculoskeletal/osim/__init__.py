@@ -1,6 +1,10 @@
-"""Import planar OpenSim models (.osim, file format 3.x and 4.x).
+"""Import OpenSim models (.osim, file format 3.x and 4.x), planar or in 3-D.
 
-``load_osim(path) -> Model`` (importer) runs three steps, each usable on its own:
+``load_osim(path, dimension=3, path_set=..., force_sets=..., contact_geometry_sets=...,
+sphere_lift=...)`` keeps the model spatial (``spatial.spatial_model``: every body a segment, every
+joint a CustomJoint or WeldJoint, coordinate couplers substituted, markers, function-based paths,
+force and contact geometry set files; see its docstring). ``load_osim(path) -> Model`` (importer,
+dimension=2) runs three steps, each usable on its own:
 
 1. ``parse_osim(path) -> OsimModel`` (document): the XML as plain Python descriptions (3-D numbers
    as in the file). Supported: Body (mass, COM, inertia; bodies); PinJoint, PlanarJoint,
@@ -44,5 +48,6 @@ What the planar reduction drops or keeps (exact for motion in the x-y plane):
 from problems.musculoskeletal.osim.document import parse_osim
 from problems.musculoskeletal.osim.importer import OsimImportWarning, load_osim, to_model
 from problems.musculoskeletal.osim.planar import planarize
+from problems.musculoskeletal.osim.spatial import spatial_model
 
-__all__ = ["OsimImportWarning", "load_osim", "parse_osim", "planarize", "to_model"]
+__all__ = ["OsimImportWarning", "load_osim", "parse_osim", "planarize", "spatial_model", "to_model"]
