@@ -278,6 +278,60 @@ def test_function_based_path_lengths_equal_the_polynomials_evaluated_with_numpy(
         assert lengths[path.get("name").split("/")[-1]] == pytest.approx(expected, rel=1e-12)
 
 
+def test_point_paths_in_3d_match_the_function_based_lengths_fitted_by_opensim(model, walk, tmp_path):
+    """With the path set reduced to the 42 wrapped muscles, the other 38 keep their PathPoints; over
+    the walk their 3-D polylines equal the polynomials (fitted to OpenSim's lengths) within 0.5 mm,
+    except the four long toe muscles (edl, ehl, fhl, fdl), whose polynomials sit a constant 2 to
+    23 mm away from the file's point paths over the whole walk (no mtp angle closes the gap: the
+    fit's geometry, not the kinematics, differs)."""
+    from problems.musculoskeletal.osim import parse_osim
+    wrapped = {m.name for m in parse_osim(MODEL).muscles if m.wraps}
+    tree = ET.parse(PATHS)
+    paths = tree.getroot().find("Set_FunctionBasedPath_/objects")
+    for path in list(paths):
+        if path.get("name").split("/")[-1] not in wrapped:
+            paths.remove(path)
+    tree.write(tmp_path / "wrapped.xml")
+    points = load_moco_3d(path_set=tmp_path / "wrapped.xml")
+    q = walk[1][::50]
+    difference = np.stack([np.array(points.muscle_tendon_lengths(qk)).ravel()
+                           - np.array(model.muscle_tendon_lengths(qk)).ravel() for qk in q])
+    toes = {f"{m}_{s}" for m in ("edl", "ehl", "fhl", "fdl") for s in "rl"}
+    for k, muscle in enumerate(model.muscle_names):
+        if muscle in wrapped:
+            assert np.abs(difference[:, k]).max() == 0.0
+        elif muscle in toes:
+            assert 0.001 < np.abs(difference[:, k]).min() and np.std(difference[:, k]) < 1e-4, muscle
+        else:
+            assert np.abs(difference[:, k]).max() < 5e-4, muscle
+    assert len(wrapped) == 42
+
+
+@pytest.mark.parametrize("path", [MOCO_3D.parent / "moco_2d_walking" / "2D_gait.osim",
+                                  MOCO_3D.parent / "subject01_walk" / "gait10dof18musc_subject01.osim"])
+def test_a_planar_model_imported_in_3d_has_the_planar_import_dynamics(path):
+    """Welded bodies kept (3-D) or merged (planar), point paths with conditional and moving points,
+    contact: inverse dynamics, lengths, moment arms and contact forces agree (by coordinate name)."""
+    if not path.is_file():
+        pytest.skip(f"{path} absent")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OsimImportWarning)
+        planar, spatial = load_osim(path), load_osim(path, dimension=3)
+    assert (planar.dimension, spatial.dimension) == (2, 3) and len(spatial.segments) > len(planar.segments)
+    order = [planar.coordinate_index(n) for n in spatial.coordinate_names]
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q, qd, qdd = rng.uniform(-0.5, 0.5, planar.nq), rng.normal(size=planar.nq), rng.normal(size=planar.nq)
+        q[planar.coordinate_index("pelvis_ty")] = 0.9
+        pairs = [(planar.inverse_dynamics(q, qd, qdd), spatial.inverse_dynamics(q[order], qd[order], qdd[order]), 1e-9),
+                 (planar.muscle_tendon_lengths(q), spatial.muscle_tendon_lengths(q[order]), 1e-12),
+                 (np.array(planar.moment_arms(q))[order], spatial.moment_arms(q[order]), 1e-12),
+                 (planar.contact_generalized_forces(q, qd), spatial.contact_generalized_forces(q[order], qd[order]), 1e-8)]
+        for k, (a, b, tolerance) in enumerate(pairs):
+            a = np.array(a)[order] if k in (0, 3) else np.array(a)
+            assert np.allclose(a, np.array(b), atol=tolerance, rtol=0), k
+
+
 @pytest.fixture(scope="module")
 def arms_over_the_walk(model, walk):
     """{(muscle, coordinate): moment arms (m) every 25 ms of the walk}."""
