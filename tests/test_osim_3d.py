@@ -514,3 +514,56 @@ def test_import_and_per_point_functions_with_derivatives_build_within_ten_cpu_se
     elapsed = time.process_time() - start
     assert jacobian.n_instructions() > 0 and hessian.n_instructions() > 0
     assert elapsed < 10.0, f"{elapsed:.1f} s"
+
+
+# ----------------------------------------------------------------------------- joint types
+def _chain_osim(tmp_path):
+    """ground -FreeJoint- a -GimbalJoint- b -UniversalJoint- c -SliderJoint- d, joint frames offset
+    and rotated in the parents."""
+    def body(name):
+        return (f'<Body name="{name}"><mass>1.5</mass><mass_center>0.1 -0.2 0.05</mass_center>'
+                "<inertia>0.1 0.2 0.15 0.01 -0.02 0.005</inertia></Body>")
+
+    def joint(kind, name, parent, child, coordinates):
+        coords = "".join(f'<Coordinate name="{c}"/>' for c in coordinates)
+        parent_path = "/ground" if parent == "ground" else f"/bodyset/{parent}"
+        return (f'<{kind} name="{name}"><socket_parent_frame>{parent}_offset</socket_parent_frame>'
+                f"<socket_child_frame>/bodyset/{child}</socket_child_frame>"
+                f"<coordinates>{coords}</coordinates><frames>"
+                f'<PhysicalOffsetFrame name="{parent}_offset"><socket_parent>{parent_path}'
+                "</socket_parent><translation>0.1 -0.3 0.2</translation>"
+                f"<orientation>0.3 -0.2 0.5</orientation></PhysicalOffsetFrame></frames></{kind}>")
+    text = ('<?xml version="1.0" encoding="UTF-8" ?><OpenSimDocument Version="40000"><Model name="chain">'
+            f'<BodySet><objects>{"".join(body(n) for n in "abcd")}</objects></BodySet><JointSet><objects>'
+            + joint("FreeJoint", "free", "ground", "a", ["rx", "ry", "rz", "tx", "ty", "tz"])
+            + joint("GimbalJoint", "gimbal", "a", "b", ["g1", "g2", "g3"])
+            + joint("UniversalJoint", "universal", "b", "c", ["u1", "u2"])
+            + joint("SliderJoint", "slider", "c", "d", ["s"])
+            + "</objects></JointSet></Model></OpenSimDocument>")
+    path = tmp_path / "chain.osim"
+    path.write_text(text)
+    return path
+
+
+def test_free_gimbal_universal_and_slider_joints_compose_as_opensim_defines_them(tmp_path):
+    """Free: translations along the parent frame's axes, then body-fixed X-Y-Z rotations; Gimbal:
+    body-fixed X-Y-Z; Universal: X, then the new Y; Slider: along x (OpenSim's joint docs)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OsimImportWarning)
+        chain = load_osim(_chain_osim(tmp_path), dimension=3)
+    q = np.array([0.3, -0.5, 0.7, 0.2, 1.1, -0.4, -0.6, 0.4, 0.9, 0.25, -0.8, 0.15])
+    assert chain.coordinate_names == ["rx", "ry", "rz", "tx", "ty", "tz", "g1", "g2", "g3", "u1",
+                                      "u2", "s"]
+    assert [c.rotational for c in chain.coordinates] == [True] * 3 + [False] * 3 + [True] * 5 + [False]
+    offset_R, offset_p = _euler((0.3, -0.2, 0.5)), np.array([0.1, -0.3, 0.2])
+    motions = {"a": (_euler(q[0:3]), q[3:6]), "b": (_euler(q[6:9]), np.zeros(3)),
+               "c": (_rodrigues(np.eye(3)[0], q[9]) @ _rodrigues(np.eye(3)[1], q[10]), np.zeros(3)),
+               "d": (np.eye(3), np.array([q[11], 0.0, 0.0]))}
+    R, p = np.eye(3), np.zeros(3)
+    for body in "abcd":
+        joint_R, joint_p = motions[body]
+        p = p + R @ (offset_p + offset_R @ joint_p)
+        R = R @ offset_R @ joint_R
+        position, orientation = chain.segment_pose(body, q)
+        assert np.allclose(np.array(position).ravel(), p, atol=1e-12), body
+        assert np.allclose(np.array(orientation), R, atol=1e-12), body
