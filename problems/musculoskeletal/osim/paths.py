@@ -24,9 +24,10 @@ class OsimPathPoint:
 
 
 @dataclass
-class PlanarPathPoint:
+class PlacedPathPoint:
     """A muscle path point: its OpenSim body's location (3,), moving axes {axis: (coordinate,
-    function)}, optional activity range (coordinate, lower, upper), and where that body sits."""
+    function)}, optional activity range (coordinate, lower, upper), and where that body sits in its
+    segment (planar reduction: a merged body's offset and world z; 3-D: the body itself)."""
     name: str
     segment: str
     location: np.ndarray                   # (3,) in the OpenSim body frame
@@ -73,9 +74,10 @@ def _parse_path_point(rd, el):
     return point
 
 
-def model_point(where, point: PlanarPathPoint):
+def model_point(where, point: PlacedPathPoint):
     """The problems.musculoskeletal.paths point of a placed path point; where: the muscle.
-    Its z is the world z of the OpenSim body frame plus its own (constant in a planar model)."""
+    Its z is the world z of the OpenSim body frame plus its own (constant in a planar model; 0
+    plus its own in 3-D, where the body is the segment)."""
     offset = point.offset
     location = np.append(offset.apply(point.location[:2]), point.z + float(point.location[2]))
     if point.condition is not None:
@@ -95,15 +97,7 @@ def model_point(where, point: PlanarPathPoint):
     return MovingPathPoint(point.segment, location, **kwargs)
 
 
-def spatial_point(point: OsimPathPoint):
-    """The problems.musculoskeletal.paths point of a path point on its own body (3-D models keep
-    every OpenSim body as a segment, so locations and moving functions carry over unchanged)."""
-    if point.condition is not None:
-        coordinate, lower, upper = point.condition
-        return ConditionalPathPoint(point.body, point.location, coordinate, (lower, upper))
-    if not point.moving:
-        return PathPoint(point.body, point.location)
-    kwargs = {}
-    for axis, (coordinate, function) in point.moving.items():
-        kwargs["xyz"[axis]], kwargs[f"{'xyz'[axis]}_coordinate"] = function, coordinate
-    return MovingPathPoint(point.body, point.location, **kwargs)
+def body_point(point: OsimPathPoint):
+    """A path point on its own body, as the 3-D import keeps every body as a segment."""
+    return PlacedPathPoint(point.name, point.body, np.asarray(point.location, float), 0.0,
+                           Offset2D(), dict(point.moving), point.condition)

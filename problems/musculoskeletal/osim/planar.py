@@ -18,7 +18,7 @@ from problems.musculoskeletal.osim.contact import PlacedContactSphere, ground_pl
 from problems.musculoskeletal.osim.document import OsimModel
 from problems.musculoskeletal.osim.frames import PLANAR_TOL, Offset2D, planar_frame
 from problems.musculoskeletal.osim.joints import OsimJoint
-from problems.musculoskeletal.osim.paths import PlanarPathPoint
+from problems.musculoskeletal.osim.paths import PlacedPathPoint
 from problems.musculoskeletal.osim.tree import check_tree
 
 
@@ -53,7 +53,7 @@ class PlanarModel:
     segments: dict              # name -> PlanarSegment, parents before children
     joints: list                # PlanarJoint, one per segment, same order
     coordinates: list           # OsimCoordinate in joint order
-    muscles: list               # (OsimMuscle, [PlanarPathPoint])
+    muscles: list               # (OsimMuscle, [PlacedPathPoint])
     actuators: list
     contacts: list              # PlacedContactSphere
     limit_forces: list
@@ -173,7 +173,7 @@ def planarize(osim: OsimModel) -> PlanarModel:
         points = []
         for p in muscle.path:
             segment, pose, z = place.of(p.body)
-            points.append(PlanarPathPoint(p.name, segment, np.asarray(p.location, float), z, pose,
+            points.append(PlacedPathPoint(p.name, segment, np.asarray(p.location, float), z, pose,
                                           dict(p.moving), p.condition))
         muscles.append((muscle, points))
     kept = {name for j in joints for name in j.coordinates}

@@ -26,7 +26,7 @@ from problems.musculoskeletal.osim.document import OsimModel
 from problems.musculoskeletal.osim.elements import driven_by, model_actuators, model_coordinates
 from problems.musculoskeletal.osim.functions import unscaled
 from problems.musculoskeletal.osim.muscles import model_muscle
-from problems.musculoskeletal.osim.paths import spatial_point
+from problems.musculoskeletal.osim.paths import body_point, model_point
 from problems.musculoskeletal.osim.tree import check_tree
 from problems.musculoskeletal.paths.points import MusclePath
 from problems.musculoskeletal.splines import Constant
@@ -76,7 +76,8 @@ def _path(source, muscle, paths):
         raise ModelError(f"{source}: muscle {muscle.name!r} wraps over {muscle.wraps[0]!r}: wrap "
                          "objects are not supported; give a FunctionBasedPathSet (path_set=) with "
                          "a path for the muscle")
-    return MusclePath([spatial_point(p) for p in muscle.path])
+    return MusclePath([model_point(f"{source}: muscle {muscle.name!r}", body_point(p))
+                       for p in muscle.path])
 
 
 def _contact(source, osim, force):
