@@ -363,6 +363,24 @@ def test_main_muscles_act_with_their_anatomical_sign_over_the_whole_walk(arms_ov
         assert arms.min() > 0.002, (muscle, c, arms.min())       # at least 2 mm all the way
 
 
+def test_passive_moments_are_the_expression_forces_evaluated_with_numpy(model, walk):
+    """Each coordinate's passive generalized force is its ExpressionBasedCoordinateForce, the
+    expression evaluated here by numpy (the file uses only numbers, q, qdot, + - * and exp)."""
+    forces = ET.parse(FORCES[1]).getroot().find("ForceSet/objects")
+    time, q = walk
+    qd = np.gradient(q, time, axis=0)
+    for k in (200, 900):
+        moments = np.array(model.passive_moments(q[k], qd[k])).ravel()
+        expected = np.zeros(model.nq)
+        for force in forces:
+            i = model.coordinate_index(force.find("coordinate").text.strip())
+            text = force.find("expression").text.strip()
+            assert set(text) <= set("0123456789.+-*()qdotexp")
+            expected[i] += eval(text, {"exp": np.exp, "q": q[k, i], "qdot": qd[k, i]})  # noqa: S307
+        assert np.allclose(moments, expected, rtol=1e-12, atol=1e-12)
+        assert np.count_nonzero(expected) == 18           # the mtp angles stay 0 in the walk
+
+
 # ----------------------------------------------------------------------------- contact
 def _equilibrium(model, slope=0.0):
     """Feet flat, legs straight and the body leaning forward by x0 (pelvis tilt -x0, ankles
