@@ -1,5 +1,6 @@
 """Muscle geometry paths: GeometryPath with PathPoint, ConditionalPathPoint and MovingPathPoint,
-read from the file, placed on the planar segments, and mapped onto problems.musculoskeletal.paths."""
+read from the file, placed on the planar segments (or, in 3-D, on their own bodies), and mapped
+onto problems.musculoskeletal.paths."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -23,9 +24,10 @@ class OsimPathPoint:
 
 
 @dataclass
-class PlanarPathPoint:
+class PlacedPathPoint:
     """A muscle path point: its OpenSim body's location (3,), moving axes {axis: (coordinate,
-    function)}, optional activity range (coordinate, lower, upper), and where that body sits."""
+    function)}, optional activity range (coordinate, lower, upper), and where that body sits in its
+    segment (planar reduction: a merged body's offset and world z; 3-D: the body itself)."""
     name: str
     segment: str
     location: np.ndarray                   # (3,) in the OpenSim body frame
@@ -36,16 +38,18 @@ class PlanarPathPoint:
 
 
 def parse_geometry_path(rd, muscle_el):
-    """OsimPathPoints of a muscle's <GeometryPath> (no wrapping, at least two points)."""
+    """(OsimPathPoints, names of the wrap objects) of a muscle's <GeometryPath> (at least two
+    points)."""
     geometry = muscle_el.find("GeometryPath")
     if geometry is None:
         raise ModelError(f"{rd.where(muscle_el)} has no <GeometryPath>")
-    if set_objects(geometry.find("PathWrapSet")):
-        raise ModelError(f"{rd.where(muscle_el)}: path wrapping is not supported")
+    wraps = [last_name(rd.text(w, "wrap_object", "") or rd.text(w, "socket_wrap_object", "")
+                       or w.get("name", "?"))
+             for w in set_objects(geometry.find("PathWrapSet"))]
     path = [_parse_path_point(rd, p) for p in set_objects(geometry.find("PathPointSet"))]
     if len(path) < 2:
         raise ModelError(f"{rd.where(muscle_el)}: a path needs at least 2 points, found {len(path)}")
-    return path
+    return path, wraps
 
 
 def _parse_path_point(rd, el):
@@ -70,9 +74,10 @@ def _parse_path_point(rd, el):
     return point
 
 
-def model_point(where, point: PlanarPathPoint):
+def model_point(where, point: PlacedPathPoint):
     """The problems.musculoskeletal.paths point of a placed path point; where: the muscle.
-    Its z is the world z of the OpenSim body frame plus its own (constant in a planar model)."""
+    Its z is the world z of the OpenSim body frame plus its own (constant in a planar model; 0
+    plus its own in 3-D, where the body is the segment)."""
     offset = point.offset
     location = np.append(offset.apply(point.location[:2]), point.z + float(point.location[2]))
     if point.condition is not None:
@@ -90,3 +95,9 @@ def model_point(where, point: PlanarPathPoint):
         kwargs[name] = function if shift == 0.0 else (lambda v, f=function, c=shift: c + f(v))
         kwargs[f"{name}_coordinate"] = coordinate
     return MovingPathPoint(point.segment, location, **kwargs)
+
+
+def body_point(point: OsimPathPoint):
+    """A path point on its own body, as the 3-D import keeps every body as a segment."""
+    return PlacedPathPoint(point.name, point.body, np.asarray(point.location, float), 0.0,
+                           Offset2D(), dict(point.moving), point.condition)
