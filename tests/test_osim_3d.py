@@ -278,6 +278,60 @@ def test_function_based_path_lengths_equal_the_polynomials_evaluated_with_numpy(
         assert lengths[path.get("name").split("/")[-1]] == pytest.approx(expected, rel=1e-12)
 
 
+def test_point_paths_in_3d_match_the_function_based_lengths_fitted_by_opensim(model, walk, tmp_path):
+    """With the path set reduced to the 42 wrapped muscles, the other 38 keep their PathPoints; over
+    the walk their 3-D polylines equal the polynomials (fitted to OpenSim's lengths) within 0.5 mm,
+    except the four long toe muscles (edl, ehl, fhl, fdl), whose polynomials sit a constant 2 to
+    23 mm away from the file's point paths over the whole walk (no mtp angle closes the gap: the
+    fit's geometry, not the kinematics, differs)."""
+    from problems.musculoskeletal.osim import parse_osim
+    wrapped = {m.name for m in parse_osim(MODEL).muscles if m.wraps}
+    tree = ET.parse(PATHS)
+    paths = tree.getroot().find("Set_FunctionBasedPath_/objects")
+    for path in list(paths):
+        if path.get("name").split("/")[-1] not in wrapped:
+            paths.remove(path)
+    tree.write(tmp_path / "wrapped.xml")
+    points = load_moco_3d(path_set=tmp_path / "wrapped.xml")
+    q = walk[1][::50]
+    difference = np.stack([np.array(points.muscle_tendon_lengths(qk)).ravel()
+                           - np.array(model.muscle_tendon_lengths(qk)).ravel() for qk in q])
+    toes = {f"{m}_{s}" for m in ("edl", "ehl", "fhl", "fdl") for s in "rl"}
+    for k, muscle in enumerate(model.muscle_names):
+        if muscle in wrapped:
+            assert np.abs(difference[:, k]).max() == 0.0
+        elif muscle in toes:
+            assert 0.001 < np.abs(difference[:, k]).min() and np.std(difference[:, k]) < 1e-4, muscle
+        else:
+            assert np.abs(difference[:, k]).max() < 5e-4, muscle
+    assert len(wrapped) == 42
+
+
+@pytest.mark.parametrize("path", [MOCO_3D.parent / "moco_2d_walking" / "2D_gait.osim",
+                                  MOCO_3D.parent / "subject01_walk" / "gait10dof18musc_subject01.osim"])
+def test_a_planar_model_imported_in_3d_has_the_planar_import_dynamics(path):
+    """Welded bodies kept (3-D) or merged (planar), point paths with conditional and moving points,
+    contact: inverse dynamics, lengths, moment arms and contact forces agree (by coordinate name)."""
+    if not path.is_file():
+        pytest.skip(f"{path} absent")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OsimImportWarning)
+        planar, spatial = load_osim(path), load_osim(path, dimension=3)
+    assert (planar.dimension, spatial.dimension) == (2, 3) and len(spatial.segments) > len(planar.segments)
+    order = [planar.coordinate_index(n) for n in spatial.coordinate_names]
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q, qd, qdd = rng.uniform(-0.5, 0.5, planar.nq), rng.normal(size=planar.nq), rng.normal(size=planar.nq)
+        q[planar.coordinate_index("pelvis_ty")] = 0.9
+        pairs = [(planar.inverse_dynamics(q, qd, qdd), spatial.inverse_dynamics(q[order], qd[order], qdd[order]), 1e-9),
+                 (planar.muscle_tendon_lengths(q), spatial.muscle_tendon_lengths(q[order]), 1e-12),
+                 (np.array(planar.moment_arms(q))[order], spatial.moment_arms(q[order]), 1e-12),
+                 (planar.contact_generalized_forces(q, qd), spatial.contact_generalized_forces(q[order], qd[order]), 1e-8)]
+        for k, (a, b, tolerance) in enumerate(pairs):
+            a = np.array(a)[order] if k in (0, 3) else np.array(a)
+            assert np.allclose(a, np.array(b), atol=tolerance, rtol=0), k
+
+
 @pytest.fixture(scope="module")
 def arms_over_the_walk(model, walk):
     """{(muscle, coordinate): moment arms (m) every 25 ms of the walk}."""
@@ -307,6 +361,24 @@ def test_main_muscles_act_with_their_anatomical_sign_over_the_whole_walk(arms_ov
     for muscle, c, s in zip(muscles, coordinates, signs):
         arms = s * arms_over_the_walk(muscle, c)
         assert arms.min() > 0.002, (muscle, c, arms.min())       # at least 2 mm all the way
+
+
+def test_passive_moments_are_the_expression_forces_evaluated_with_numpy(model, walk):
+    """Each coordinate's passive generalized force is its ExpressionBasedCoordinateForce, the
+    expression evaluated here by numpy (the file uses only numbers, q, qdot, + - * and exp)."""
+    forces = ET.parse(FORCES[1]).getroot().find("ForceSet/objects")
+    time, q = walk
+    qd = np.gradient(q, time, axis=0)
+    for k in (200, 900):
+        moments = np.array(model.passive_moments(q[k], qd[k])).ravel()
+        expected = np.zeros(model.nq)
+        for force in forces:
+            i = model.coordinate_index(force.find("coordinate").text.strip())
+            text = force.find("expression").text.strip()
+            assert set(text) <= set("0123456789.+-*()qdotexp")
+            expected[i] += eval(text, {"exp": np.exp, "q": q[k, i], "qdot": qd[k, i]})  # noqa: S307
+        assert np.allclose(moments, expected, rtol=1e-12, atol=1e-12)
+        assert np.count_nonzero(expected) == 18           # the mtp angles stay 0 in the walk
 
 
 # ----------------------------------------------------------------------------- contact
@@ -460,3 +532,56 @@ def test_import_and_per_point_functions_with_derivatives_build_within_ten_cpu_se
     elapsed = time.process_time() - start
     assert jacobian.n_instructions() > 0 and hessian.n_instructions() > 0
     assert elapsed < 10.0, f"{elapsed:.1f} s"
+
+
+# ----------------------------------------------------------------------------- joint types
+def _chain_osim(tmp_path):
+    """ground -FreeJoint- a -GimbalJoint- b -UniversalJoint- c -SliderJoint- d, joint frames offset
+    and rotated in the parents."""
+    def body(name):
+        return (f'<Body name="{name}"><mass>1.5</mass><mass_center>0.1 -0.2 0.05</mass_center>'
+                "<inertia>0.1 0.2 0.15 0.01 -0.02 0.005</inertia></Body>")
+
+    def joint(kind, name, parent, child, coordinates):
+        coords = "".join(f'<Coordinate name="{c}"/>' for c in coordinates)
+        parent_path = "/ground" if parent == "ground" else f"/bodyset/{parent}"
+        return (f'<{kind} name="{name}"><socket_parent_frame>{parent}_offset</socket_parent_frame>'
+                f"<socket_child_frame>/bodyset/{child}</socket_child_frame>"
+                f"<coordinates>{coords}</coordinates><frames>"
+                f'<PhysicalOffsetFrame name="{parent}_offset"><socket_parent>{parent_path}'
+                "</socket_parent><translation>0.1 -0.3 0.2</translation>"
+                f"<orientation>0.3 -0.2 0.5</orientation></PhysicalOffsetFrame></frames></{kind}>")
+    text = ('<?xml version="1.0" encoding="UTF-8" ?><OpenSimDocument Version="40000"><Model name="chain">'
+            f'<BodySet><objects>{"".join(body(n) for n in "abcd")}</objects></BodySet><JointSet><objects>'
+            + joint("FreeJoint", "free", "ground", "a", ["rx", "ry", "rz", "tx", "ty", "tz"])
+            + joint("GimbalJoint", "gimbal", "a", "b", ["g1", "g2", "g3"])
+            + joint("UniversalJoint", "universal", "b", "c", ["u1", "u2"])
+            + joint("SliderJoint", "slider", "c", "d", ["s"])
+            + "</objects></JointSet></Model></OpenSimDocument>")
+    path = tmp_path / "chain.osim"
+    path.write_text(text)
+    return path
+
+
+def test_free_gimbal_universal_and_slider_joints_compose_as_opensim_defines_them(tmp_path):
+    """Free: translations along the parent frame's axes, then body-fixed X-Y-Z rotations; Gimbal:
+    body-fixed X-Y-Z; Universal: X, then the new Y; Slider: along x (OpenSim's joint docs)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OsimImportWarning)
+        chain = load_osim(_chain_osim(tmp_path), dimension=3)
+    q = np.array([0.3, -0.5, 0.7, 0.2, 1.1, -0.4, -0.6, 0.4, 0.9, 0.25, -0.8, 0.15])
+    assert chain.coordinate_names == ["rx", "ry", "rz", "tx", "ty", "tz", "g1", "g2", "g3", "u1",
+                                      "u2", "s"]
+    assert [c.rotational for c in chain.coordinates] == [True] * 3 + [False] * 3 + [True] * 5 + [False]
+    offset_R, offset_p = _euler((0.3, -0.2, 0.5)), np.array([0.1, -0.3, 0.2])
+    motions = {"a": (_euler(q[0:3]), q[3:6]), "b": (_euler(q[6:9]), np.zeros(3)),
+               "c": (_rodrigues(np.eye(3)[0], q[9]) @ _rodrigues(np.eye(3)[1], q[10]), np.zeros(3)),
+               "d": (np.eye(3), np.array([q[11], 0.0, 0.0]))}
+    R, p = np.eye(3), np.zeros(3)
+    for body in "abcd":
+        joint_R, joint_p = motions[body]
+        p = p + R @ (offset_p + offset_R @ joint_p)
+        R = R @ offset_R @ joint_R
+        position, orientation = chain.segment_pose(body, q)
+        assert np.allclose(np.array(position).ravel(), p, atol=1e-12), body
+        assert np.allclose(np.array(orientation), R, atol=1e-12), body
