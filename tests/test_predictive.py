@@ -174,7 +174,7 @@ def test_the_impact_term_lowers_the_heel_strike_peak_below_effort_alone(model, b
 def test_periodic_gait_conserves_momentum_over_the_cycle(baseline):
     """Over a periodic cycle the mean vertical GRF is body weight and the mean horizontal GRF zero
     (no pelvis residuals: the ground is the only external force besides gravity)."""
-    cycle = gait_cycle_table(baseline.problem.gait, baseline.solution, baseline.problem.cycles, samples=2001)
+    cycle = gait_cycle_table(baseline.problem.gait, baseline.solution, samples=2001)
     phase = cycle["cycle_percent"].to_numpy() / 100
     # a full stride of the right foot = both feet over the half cycle: mean of right over the stride
     mean_vertical = 2 * np.trapezoid(cycle["grf_y_r_bw"], phase)

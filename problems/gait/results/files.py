@@ -74,7 +74,7 @@ def write_prediction(result: PredictionResult, directory, plots: bool = True) ->
     :func:`~problems.gait.results.metrics.prediction_metrics` in ``summary.json``."""
     directory = Path(directory)
     problem, solution = result.problem, result.solution
-    cycle = gait_cycle_table(problem.gait, solution, problem.cycles)
+    cycle = gait_cycle_table(problem.gait, solution)
     write_atomic(directory / "gait_cycle.csv", cycle.to_csv(index=False, float_format="%.6g"))
     settings = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(problem.settings).items()}
     extra = {**prediction_metrics(result), "duration_s": float(solution.tf - solution.t0),

@@ -9,7 +9,8 @@ from problems.musculoskeletal.muscles import metabolics
 from problems.gait.ocp import costs
 from problems.gait.ocp.naming import name
 from problems.gait.ocp.problem import GaitOCP
-from problems.gait.results.tables import STANCE_THRESHOLD_BW, gait_cycle_table
+from problems.gait.results.stride import STANCE_THRESHOLD_BW
+from problems.gait.results.tables import gait_cycle_table
 
 
 def _rms(a, b) -> float:
@@ -62,9 +63,9 @@ def _solve_report(solution) -> dict:
             "scheme": solution.scheme, "max_defect": float(solution.max_defect)}
 
 
-def _cycle_measures(gp: GaitOCP, solution, cycles: float) -> dict:
+def _cycle_measures(gp: GaitOCP, solution) -> dict:
     """Stance, GRF peaks, peak net joint moments and swing knee flexion over one stride."""
-    cycle = gait_cycle_table(gp, solution, cycles, samples=1001)
+    cycle = gait_cycle_table(gp, solution, samples=1001)
     vgrf = cycle["grf_y_r_bw"].to_numpy()
     stance = vgrf > STANCE_THRESHOLD_BW
     knee = cycle["knee_flexion_r_deg"].to_numpy()
@@ -129,7 +130,7 @@ def prediction_metrics(result) -> dict:
                "actuation": problem.settings.actuation, "speed_m_per_s": speed,
                "stride_time_s": stride_time, "stride_length_m": speed * stride_time,
                "stride_time_at_bound": stride_time_at_bound(gp, solution, problem.cycles),
-               **_cycle_measures(gp, solution, problem.cycles),
+               **_cycle_measures(gp, solution),
                **_muscle_measures(gp, solution, duration, speed * duration)}
     stage = result.stage.solution if result.stage is not None else None
     metrics["speed_stage"] = None if stage is None else {

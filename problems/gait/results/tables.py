@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pandas as pd
 
 from problems.gait.ocp.naming import AXES
 from problems.gait.ocp.problem import GaitOCP
+from problems.gait.results.clinical import right_cycle_table
 
-STANCE_THRESHOLD_BW = 0.03             # vertical GRF above 3 % BW counts as foot contact
 
 
 def derived_tables(gp: GaitOCP, solution) -> dict:
@@ -53,55 +52,21 @@ def _grf_columns(gp: GaitOCP, solution) -> dict:
     return columns
 
 
-def _full_cycle(solution, cycles: float, right, left):
-    """(time over one stride, right-side values): a half cycle is completed by the left side's
-    values half a stride later (the symmetric boundary makes them the right side's)."""
-    time = solution.time - solution.t0
-    if cycles == 1.0:
-        return time, right
-    period = time[-1]
-    return (np.concatenate([time, time[1:] + period]), np.concatenate([right, left[1:]]))
+#: gait_cycle.csv columns: (model column of the right cycle, sign) -- clinical angles (deg), GRF
+#: (BW) and net joint moments (N·m/kg; flexion, extension and plantarflexion positive as named).
+CYCLE_COLUMNS = {"hip_flexion_r_deg": ("hip_flexion_r", 1.0), "knee_flexion_r_deg": ("knee_angle_r", -1.0),
+                 "ankle_dorsiflexion_r_deg": ("ankle_angle_r", 1.0), "grf_x_r_bw": ("grf_x_r", 1.0),
+                 "grf_y_r_bw": ("grf_y_r", 1.0),
+                 "hip_flexion_moment_r_Nm_per_kg": ("hip_flexion_r_moment_per_kg", 1.0),
+                 "knee_extension_moment_r_Nm_per_kg": ("knee_angle_r_moment_per_kg", 1.0),
+                 "ankle_plantarflexion_moment_r_Nm_per_kg": ("ankle_angle_r_moment_per_kg", -1.0)}
 
 
-def _series_by_side(solution, cycles: float, expression_of_side) -> tuple:
-    """Full-stride (time, values) of the right side from an expression built per side."""
-    right = solution.evaluate(expression_of_side("r")).ravel()
-    left = solution.evaluate(expression_of_side("l")).ravel()
-    return _full_cycle(solution, cycles, right, left)
-
-
-def _gait_signals(gp: GaitOCP) -> dict:
-    """Per-side expressions of the gait-cycle table: clinical angles (deg), GRF (BW), net joint
-    moments (N·m/kg; flexion, extension and plantarflexion positive as named)."""
-    index = {c: i for i, c in enumerate(gp.coordinates)}
-    net = gp.generalized_forces + gp.model.passive_moments(gp.q, gp.qd)
-    mass, weight = gp.body_mass, gp.body_weight
-    return {
-        "hip_flexion_r_deg": lambda s: gp.q[index[f"hip_flexion_{s}"]] * 180 / math.pi,
-        "knee_flexion_r_deg": lambda s: -gp.q[index[f"knee_angle_{s}"]] * 180 / math.pi,
-        "ankle_dorsiflexion_r_deg": lambda s: gp.q[index[f"ankle_angle_{s}"]] * 180 / math.pi,
-        "grf_x_r_bw": lambda s: gp.grf[s].force[0] / weight,
-        "grf_y_r_bw": lambda s: gp.grf[s].force[1] / weight,
-        "hip_flexion_moment_r_Nm_per_kg": lambda s: net[index[f"hip_flexion_{s}"]] / mass,
-        "knee_extension_moment_r_Nm_per_kg": lambda s: net[index[f"knee_angle_{s}"]] / mass,
-        "ankle_plantarflexion_moment_r_Nm_per_kg": lambda s: -net[index[f"ankle_angle_{s}"]] / mass,
-    }
-
-
-def gait_cycle_table(gp: GaitOCP, solution, cycles: float, samples: int = 101) -> pd.DataFrame:
+def gait_cycle_table(gp: GaitOCP, solution, samples: int = 101) -> pd.DataFrame:
     """The right side over one stride from right heel strike (first rise of its vertical GRF
     above 3 % BW), resampled at `samples` points: clinical angles (deg), GRF (BW), net joint
-    moments (muscles + passive + reserves + external, N·m/kg). `cycles`: gait cycles the
-    solution spans (0.5: a symmetric half cycle)."""
-    series = {name: _series_by_side(solution, cycles, build) for name, build in _gait_signals(gp).items()}
-    time, vgrf = series["grf_y_r_bw"]
-    grid = np.linspace(time[0], time[-1], 1001)
-    fine = np.interp(grid, time, vgrf)
-    rises = np.flatnonzero((fine[:-1] <= STANCE_THRESHOLD_BW) & (fine[1:] > STANCE_THRESHOLD_BW))
-    start = grid[rises[0]] if rises.size else 0.0
-    period = time[-1] - time[0]
-    phase = np.linspace(0.0, 1.0, samples)
-    columns = {"cycle_percent": 100 * phase}
-    for name, (t, v) in series.items():
-        columns[name] = np.interp((start + phase * period) % period, t - t[0], v)
-    return pd.DataFrame(columns)
+    moments (muscles + passive + reserves + external, N·m/kg). A symmetric half cycle is completed
+    by its mirror image (:mod:`problems.gait.results.stride`)."""
+    cycle = right_cycle_table(gp, solution, samples)
+    return pd.DataFrame({"cycle_percent": cycle["cycle_percent"],
+                         **{column: sign * cycle[source] for column, (source, sign) in CYCLE_COLUMNS.items()}})
