@@ -202,6 +202,11 @@ class ExpressionCoordinateForce:
             return float(self._numeric(q, qd))
         return self._evaluate(q, qd)
 
+    def generalized_force(self, q, qd):
+        """The passive-element contract (problems.musculoskeletal.passive): the force as a casadi
+        expression."""
+        return self._evaluate(q, qd)
+
     def __repr__(self):
         return (f"ExpressionCoordinateForce({self.name!r}, {self.coordinate!r}, "
                 f"{self.expression!r})")

@@ -3,9 +3,12 @@ files under ``solution/`` and ``summary.json`` (written last, every file atomica
 
 Tables (:func:`problems.gait.results.tables.derived_tables`): ``angles.csv`` (deg / m),
 ``velocities.csv``, ``moments.csv``, ``grf.csv`` and each actuation block's (``activations.csv``,
-``muscle_forces.csv``, ``reserves.csv``, ...). OpenSim files: ``coordinates.sto``
-(inDegrees=yes), ``grf.sto`` (``ground_force_r_vx`` ...) and each block's (``activations.sto``).
-Plots: ``angles.png`` (with the reference's ±SD band), ``grf.png``, ``activations.png``.
+``muscle_forces.csv``, ``reserves.csv``, ...). OpenSim files, each over one full stride (a symmetric half cycle completed by its mirror image):
+``model.osim`` (the model solved, alterations applied), ``coordinates.sto`` (inDegrees=yes),
+``grf.mot`` (``ground_force_r_vx`` ...) with ``external_loads.xml`` pointing at it, and each
+block's (``activations.sto``). Plots in the clinical convention
+(:mod:`problems.gait.results.plots`): ``kinematics.png``, ``kinetics.png``, ``grf.png``,
+``activations.png``, against a grey band (the tracked data, or the embedded trial, not tracked).
 """
 from __future__ import annotations
 
@@ -13,31 +16,34 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-import pandas as pd
-
 from collocation.files import json_safe, write_atomic
-from problems.gait.data import io
 from problems.gait.ocp import costs
 from problems.gait.ocp.prediction import PredictionResult, embedded_reference
-from problems.gait.ocp.naming import AXES
+from problems.gait.ocp import naming
 from problems.gait.ocp.problem import GaitOCP
 from problems.gait.ocp.tracking import TrackingResult
-from problems.gait.results.plots import plot_activations, plot_angles, plot_grf
+from problems.gait.results.clinical import reference_band, side_cycles, solution_signals
+from problems.gait.results.normative import read_normative
+from problems.gait.results.opensim_files import write_opensim_files
+from problems.gait.results.plots import plot_solution
 from problems.gait.results.metrics import prediction_metrics, tracking_errors
 from problems.gait.results.resimulation import resimulate
 from problems.gait.results.tables import derived_tables, gait_cycle_table
 
 
 def write_outputs(gp: GaitOCP, solution, directory, *, reference, guess: str,
-                  extra: dict | None = None, plots: bool = True) -> dict:
-    """Every table, .sto file, plot and ``summary.json`` of a gait solve; errors against
-    `reference` (the tracked data, or data to compare with). Returns the summary."""
+                  extra: dict | None = None, plots: bool = True, tracked: bool = True,
+                  note: str | None = None, control_bounds: dict | None = None) -> dict:
+    """Every table, OpenSim file, plot and ``summary.json`` of a gait solve; errors against
+    `reference` (the tracked data if `tracked`, else data to compare with, named on the plots
+    with `note`). `control_bounds`: muscle -> (min, max) excitation written into ``model.osim``.
+    Returns the summary."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     tables = derived_tables(gp, solution)
     for table_name, table in tables.items():
         write_atomic(directory / f"{table_name}.csv", table.to_csv(index=False, float_format="%.8g"))
-    _write_sto_files(gp, solution, tables, directory)
+    write_opensim_files(gp, solution, directory, control_bounds)
     solution.save(directory / "solution")
     summary = {
         "status": solution.status, "success": solution.success, "message": solution.message,
@@ -53,10 +59,9 @@ def write_outputs(gp: GaitOCP, solution, directory, *, reference, guess: str,
         "resimulation": resimulate(gp, solution) if solution.success else "skipped: not converged",
     }
     if plots:
-        plot_angles(gp, tables["angles"], reference, directory / "angles.png")
-        plot_grf(tables["grf"], reference, directory / "grf.png")
-        if "activations" in tables:
-            plot_activations(tables["activations"], directory / "activations.png")
+        cycles, toe_off = side_cycles(solution_signals(gp, solution), gp.boundary)
+        band = reference_band(reference, tracked) if tracked else read_normative()
+        plot_solution(cycles, toe_off, band, read_normative(), directory, note)
     write_atomic(directory / "summary.json", json.dumps(json_safe(summary), indent=2))
     return summary
 
@@ -77,30 +82,15 @@ def write_prediction(result: PredictionResult, directory, plots: bool = True) ->
     cycle = gait_cycle_table(problem.gait, solution)
     write_atomic(directory / "gait_cycle.csv", cycle.to_csv(index=False, float_format="%.6g"))
     settings = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(problem.settings).items()}
-    extra = {**prediction_metrics(result), "duration_s": float(solution.tf - solution.t0),
+    metrics = prediction_metrics(result)
+    extra = {**metrics, "duration_s": float(solution.tf - solution.t0),
              "alterations": [a.spec() for a in result.alterations], "settings": settings,
              "comparison_data": "tracking-error keys (rms_*) compare the prediction with the "
                                 "embedded measured trial; they are not tracked"}
+    reference = embedded_reference(symmetric=problem.cycles == 0.5)
+    note = (f"prediction at {metrics['speed_m_per_s']:.2f} m/s; the grey band is the embedded trial at "
+            f"{reference.speed:.2f} m/s, not tracked")
+    bounds = {naming.parse(v)[1]: b for v, b in problem.effects.bounds.items() if naming.parse(v)[0] == "exc"}
     return write_outputs(problem.gait, solution, directory, guess=result.guess, extra=extra,
-                         reference=embedded_reference(symmetric=problem.cycles == 0.5),
-                         plots=plots)
-
-
-def _write_sto_files(gp: GaitOCP, solution, tables: dict, directory: Path) -> None:
-    q = solution.evaluate(gp.q)
-    coordinates = pd.DataFrame({"time": solution.time,
-                                **{c: q[:, i] for i, c in enumerate(gp.coordinates)}})
-    io.write_sto(directory / "coordinates.sto", coordinates, in_degrees=True, name="coordinates")
-    grf = tables["grf"]
-    forces = {"time": grf["time"]}
-    zero = 0.0 * grf["time"]
-    for side in gp.grf:             # OpenSim's GRF columns (a planar model's z components are 0)
-        forces.update({f"ground_force_{side}_v{a}": grf.get(f"force_{a}_{side}_N", zero) for a in AXES})
-        forces.update({f"ground_force_{side}_p{a}": grf.get(f"cop_{a}_{side}", zero) for a in AXES})
-        forces.update({f"ground_torque_{side}_{a}": grf.get(f"free_moment_{side}_Nm", zero) if a == "y"
-                       else zero for a in AXES})
-    io.write_sto(directory / "grf.sto", pd.DataFrame(forces), name="grf")
-    for block in gp.actuation:
-        for file_name, columns in block.sto_files(gp, solution).items():
-            io.write_sto(directory / file_name, pd.DataFrame({"time": solution.time, **columns}),
-                         name=Path(file_name).stem)
+                         reference=reference, plots=plots, tracked=False, note=note,
+                         control_bounds=bounds)

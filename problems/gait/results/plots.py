@@ -1,15 +1,15 @@
-"""Figures of a gait solution against its reference: coordinates, ground reaction forces,
-muscle activations (PNG, written atomically)."""
+"""Figures of a gait solution in the clinical gait-report convention
+(:mod:`problems.gait.results.convention`): ``kinematics.png``, ``kinetics.png`` (joint moments
+and powers per kg), ``grf.png`` and ``activations.png`` (curves against the cycle, EMG on/off
+bars where given). Each function returns the figure after saving it (PNG, atomically)."""
 from __future__ import annotations
 
 import math
 
-import numpy as np
-import pandas as pd
-
 from collocation.files import save_figure
-from problems.gait.ocp.naming import grf_column, name
-from problems.gait.ocp.problem import GaitOCP
+from problems.gait.ocp.naming import split_side
+from problems.gait.results import convention
+from problems.gait.results.convention import Band
 
 
 def pyplot():
@@ -20,82 +20,90 @@ def pyplot():
     return plt
 
 
-def _percent(time) -> np.ndarray:
-    time = np.asarray(time, dtype=float)
-    return 100.0 * (time - time[0]) / (time[-1] - time[0])
+PAGES = {"kinematics": ("Kinematics", convention.KINEMATICS, 4),
+         "kinetics": ("Kinetics: net internal joint moments and powers", convention.KINETICS, 3),
+         "grf": ("Ground reaction forces", convention.GRF, 2)}
 
 
-def plot_angles(gp: GaitOCP, angles: pd.DataFrame, reference, path) -> None:
-    """Tracked coordinates of the solution against the data with its ±SD band."""
+def plot_page(page: str, cycles: dict, toe_off: dict, band: Band | None, path, note: str | None = None):
+    """One page (`page` in :data:`PAGES`) of each side's clinical cycle (``{side: frame}`` of
+    :func:`problems.gait.results.convention.clinical`) against the grey `band`."""
+    title, quantities, columns = PAGES[page]
+    quantities = [q for q in quantities if any(q.key in c for c in cycles.values())]
     plt = pyplot()
-    names = [c for c in reference.coordinates if c in angles]
-    cols = 3
-    rows = max(1, math.ceil(len(names) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.8 * rows), squeeze=False)
-    time = angles["time"].to_numpy()
-    grid = np.linspace(0, reference.duration, 201)
-    for ax, c in zip(axes.flat, names):
-        rotational = gp.rotational[gp.coordinates.index(c)]
-        unit = 180.0 / math.pi if rotational else 1.0
-        data = reference.value(name("q", c), grid) * unit
-        ax.plot(_percent(grid), data, "k--", lw=1, label="data")
-        if name("q", c) in reference.sd:
-            sd = np.interp(grid, reference.time, reference.sd[name("q", c)]) * unit
-            ax.fill_between(_percent(grid), data - sd, data + sd, color="0.8", label="±SD")
-        ax.plot(_percent(time), angles[c], "C0", lw=1.5, label="solution")
-        ax.set_title(c, fontsize=9)
-        ax.set_ylabel("deg" if rotational else "m")
-    for ax in list(axes.flat)[len(names):]:
+    rows = max(1, math.ceil(len(quantities) / columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.9 * rows + 1.3), squeeze=False)
+    for ax, quantity in zip(axes.flat, quantities):
+        convention.draw_band(ax, band, quantity.key)
+        for side, cycle in cycles.items():
+            if quantity.key in cycle:
+                convention.draw_side(ax, cycle, quantity.key, side, toe_off.get(side))
+        convention.format_axes(ax, quantity)
+    for ax in list(axes.flat)[len(quantities):]:
         ax.axis("off")
-    axes.flat[0].legend(fontsize=7)
-    for ax in axes[-1]:
-        ax.set_xlabel("% of window")
-    _save(fig, path)
+    return _finish(fig, axes.flat, title, band, note, path)
 
 
-def plot_grf(grf: pd.DataFrame, reference, path) -> None:
-    """Ground reaction forces (body weights) of the solution against the data."""
+def plot_activations(cycles: dict, toe_off: dict, path, emg: dict | None = None, note: str | None = None):
+    """Muscle activations of each side (``{side: frame}`` with one column per muscle, named
+    ``<muscle>_<side>``) against % gait cycle, 0..max on a shared scale; `emg`:
+    ``{muscle: [(on %, off %), ...]}`` drawn as bars under the curves."""
+    muscles = sorted({split_side(c)[0] for cycle in cycles.values() for c in cycle.columns
+                      if c != "cycle_percent"})
+    top = max(float(cycle.drop(columns="cycle_percent").to_numpy().max()) for cycle in cycles.values())
+    top = 1.1 * top if top > 0 else 1.0
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5), squeeze=False)
-    grid = np.linspace(0, reference.duration, 201)
-    for ax, axis in zip(axes[0], "xy"):
-        for k, side in enumerate("rl"):
-            column = grf_column(axis, side)
-            if column in reference.signals:
-                data = reference.value(column, grid)
-                ax.plot(_percent(grid), data, "--", color=f"C{k}", lw=1, label=f"data {side}")
-                if column in reference.sd:
-                    sd = np.interp(grid, reference.time, reference.sd[column])
-                    ax.fill_between(_percent(grid), data - sd, data + sd, color=f"C{k}", alpha=0.2)
-            if column in grf:
-                ax.plot(_percent(grf["time"]), grf[column], color=f"C{k}", lw=1.5, label=side)
-        ax.set_title(f"{'horizontal' if axis == 'x' else 'vertical'} GRF", fontsize=9)
-        ax.set_xlabel("% of window")
-        ax.set_ylabel("body weights")
-        ax.legend(fontsize=7)
-    _save(fig, path)
+    columns = 3
+    rows = max(1, math.ceil(len(muscles) / columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.3 * rows + 1.3), squeeze=False)
+    for ax, muscle in zip(axes.flat, muscles):
+        for side, cycle in cycles.items():
+            column = f"{muscle}_{side}"
+            if column in cycle:
+                ax.plot(cycle["cycle_percent"], cycle[column], color=convention.SIDE_COLOURS[side],
+                        lw=1.6, label=convention.SIDE_NAMES[side])
+                if toe_off.get(side) is not None:
+                    ax.axvline(toe_off[side], color=convention.SIDE_COLOURS[side], ls="--", lw=0.8,
+                               label=f"{convention.SIDE_NAMES[side]} toe-off")
+        for on, off in (emg or {}).get(muscle, []):
+            ax.plot([on, off], [0.03 * top, 0.03 * top], color="k", lw=4, solid_capstyle="butt",
+                    label="EMG on")
+        ax.set_ylim(0.0, top)
+        ax.set_xlim(0.0, 100.0)
+        ax.set_title(muscle, fontsize=9)
+        ax.set_xlabel(convention.X_LABEL)
+        ax.set_ylabel("activation")
+    for ax in list(axes.flat)[len(muscles):]:
+        ax.axis("off")
+    note = (note + "\n" if note else "") + ("EMG on/off: black bars" if emg else "no EMG in the data")
+    return _finish(fig, axes.flat, "Muscle activations", None, note, path)
 
 
-def plot_activations(activations: pd.DataFrame, path) -> None:
-    """Muscle activations as a heat map over the window."""
-    plt = pyplot()
-    muscles = [c for c in activations.columns if c != "time"]
-    fig, ax = plt.subplots(figsize=(8, 0.3 * len(muscles) + 1.5))
-    time = _percent(activations["time"])
-    image = ax.imshow(activations[muscles].to_numpy().T, aspect="auto", cmap="viridis",
-                      vmin=0, vmax=1, extent=(time[0], time[-1], len(muscles) - 0.5, -0.5),
-                      interpolation="nearest")
-    ax.set_yticks(range(len(muscles)))
-    ax.set_yticklabels(muscles, fontsize=7)
-    ax.set_xlabel("% of window")
-    fig.colorbar(image, ax=ax, label="activation")
-    _save(fig, path)
-
-
-def _save(fig, path) -> None:
-    """Lay out, save atomically and close a figure."""
+def _finish(fig, axes, title, band, note, path):
+    """Title with the band's source, one page legend, layout, atomic save, close."""
+    axes = list(axes)
+    convention.page_title(fig, title, band, note)
+    convention.page_legend(fig, axes)
     try:
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.07, 1, 0.9))
         save_figure(fig, path)
     finally:
         pyplot().close(fig)
+    return fig
+
+
+def plot_solution(cycles: dict, toe_off: dict, band: Band | None, kinetics_band: Band | None,
+                  directory, note: str | None = None) -> dict:
+    """Every page of a solution's side cycles (model columns, see
+    :func:`problems.gait.results.clinical.side_cycles`) in `directory`: {file name: figure}."""
+    clinical = {side: convention.clinical(cycle, side) for side, cycle in cycles.items()}
+    figures = {f"{page}.png": plot_page(page, clinical, toe_off, kinetics_band if page == "kinetics" else band,
+                                        directory / f"{page}.png", note) for page in PAGES}
+    muscles = {side: cycle[["cycle_percent"] + [c for c in cycle.columns if c.startswith("act:")]]
+               .rename(columns=lambda c: c[4:] if c.startswith("act:") else c)
+               for side, cycle in cycles.items()}
+    if any(len(m.columns) > 1 for m in muscles.values()):
+        figures["activations.png"] = plot_activations(
+            {side: m[["cycle_percent"] + [c for c in m.columns if c.endswith(f"_{side}")]]
+             for side, m in muscles.items()}, toe_off, directory / "activations.png", note=note)
+    return figures

@@ -3,7 +3,7 @@ the file; unsupported content raises ModelError, ignorable content is noted in `
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +43,7 @@ class OsimModel:
     contacts: list
     limit_forces: list
     ignored: list              # human-readable notes on what was ignored and why
+    expression_forces: list = field(default_factory=list)   # ExpressionCoordinateForce
 
 
 def parse_osim(path) -> OsimModel:
@@ -57,15 +58,16 @@ def parse_osim(path) -> OsimModel:
     spheres, half_spaces, ignored = {}, {}, []
     for geom in set_objects(model_el.find("ContactGeometrySet")):
         parse_contact_geometry(rd, geom, spheres, half_spaces)
-    muscles, actuators, contacts, limit_forces = parse_forces(rd, model_el, spheres, half_spaces,
-                                                              ignored)
+    muscles, actuators, contacts, limit_forces, expression_forces = parse_forces(
+        rd, model_el, spheres, half_spaces, ignored)
     ignored += _ignored_elements(model_el)
     gravity = rd.vector(model_el, "gravity", 3, default=(0.0, -9.80665, 0.0))
     _check_joint_bodies(path.name, bodies, joints)
     _check_references(path.name, bodies, coordinates, muscles, actuators, spheres, half_spaces,
-                      contacts, limit_forces)
+                      contacts, limit_forces + expression_forces)
     return OsimModel(model_el.get("name", path.stem), str(path), gravity, bodies, joints, coordinates,
-                     muscles, actuators, spheres, half_spaces, contacts, limit_forces, ignored)
+                     muscles, actuators, spheres, half_spaces, contacts, limit_forces, ignored,
+                     expression_forces)
 
 
 def _model_element(path):
@@ -158,7 +160,7 @@ def _check_references(source, bodies, coordinates, muscles, actuators, spheres, 
     for a in actuators:
         need("coordinate", a.coordinate, coordinates, f"actuator {a.name!r}")
     for f in limit_forces:
-        need("coordinate", f.coordinate, coordinates, f"CoordinateLimitForce {f.name!r}")
+        need("coordinate", f.coordinate, coordinates, f"coordinate force {f.name!r}")
     for s in list(spheres.values()) + list(half_spaces.values()):
         need("body", s.body, known, f"contact geometry {s.name!r}")
     for c in contacts:

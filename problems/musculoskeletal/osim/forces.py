@@ -1,5 +1,6 @@
 """The model's force elements (ForceSet, ComponentSet, 4.x components): muscles,
-CoordinateActuator, SmoothSphereHalfSpaceForce and CoordinateLimitForce; anything else is an error."""
+CoordinateActuator, SmoothSphereHalfSpaceForce, CoordinateLimitForce and
+ExpressionBasedCoordinateForce; anything else is an error."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -7,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from problems.errors import ModelError
+from problems.musculoskeletal.expression_force import ExpressionCoordinateForce
 from problems.musculoskeletal.osim.contact import parse_contact_geometry, parse_smooth_contact
 from problems.musculoskeletal.osim.muscles import CONVERTED_MUSCLES, NATIVE_MUSCLE, parse_muscle
 from problems.musculoskeletal.osim.xml_reader import last_name, set_objects
@@ -32,14 +34,14 @@ class OsimCoordinateLimitForce:
 
 
 def parse_forces(rd, model_el, spheres, half_spaces, ignored):
-    """(muscles, actuators, contacts, limit_forces) of <Model> `model_el`.
+    """(muscles, actuators, contacts, limit_forces, expression_forces) of <Model> `model_el`.
 
     Contact geometry listed among the components is added to `spheres` / `half_spaces`; notes on
     disabled forces and converted muscles are appended to `ignored`."""
     components = model_el.find("components")
     forces = (set_objects(model_el.find("ForceSet")) + set_objects(model_el.find("ComponentSet"))
               + ([] if components is None else [c for c in components if isinstance(c.tag, str)]))
-    muscles, actuators, contacts, limit_forces = [], [], [], []
+    muscles, actuators, contacts, limit_forces, expression_forces = [], [], [], [], []
     converted = []
     for el in forces:
         if el.tag in ("ContactSphere", "ContactHalfSpace"):
@@ -63,10 +65,17 @@ def parse_forces(rd, model_el, spheres, half_spaces, ignored):
             limit_forces.append(OsimCoordinateLimitForce(
                 el.get("name"), last_name(rd.text(el, "coordinate")),
                 {k: rd.number(el, k) for k in _LIMIT_FORCE_NUMBERS}))
+        elif el.tag == "ExpressionBasedCoordinateForce":
+            # OpenSim's default expression is "0.0" (ExpressionBasedCoordinateForce::constructProperties)
+            try:
+                expression_forces.append(ExpressionCoordinateForce(
+                    el.get("name"), last_name(rd.text(el, "coordinate")), rd.text(el, "expression", "0.0")))
+            except ModelError as err:
+                raise ModelError(f"{rd.where(el)}: {err}") from None
         else:
             raise ModelError(f"{rd.where(el)}: unsupported force element <{el.tag}>")
     if converted:
         kinds = ", ".join(sorted({m.kind for m in muscles if m.kind != NATIVE_MUSCLE}))
         ignored.append(f"converted {len(converted)} muscles ({kinds}) to {NATIVE_MUSCLE}: parameters "
                        "and paths kept, force curves of De Groote et al. (2016)")
-    return muscles, actuators, contacts, limit_forces
+    return muscles, actuators, contacts, limit_forces, expression_forces

@@ -43,7 +43,7 @@ def to_model(planar: PlanarModel) -> Model:
     contacts = [model_contact(c) for c in planar.contacts]
     actuators = [CoordinateActuator(a.name, a.coordinate, a.optimal_force, a.min_control,
                                     a.max_control) for a in planar.actuators]
-    return Model(_model_segments(planar), _model_joints(planar), muscles, contacts,
+    return Model(_model_segments(planar), _model_joints(planar), muscles, contacts, planar.expression_forces,
                  gravity=planar.gravity, name=planar.name, actuators=actuators, bodies=planar.bodies)
 
 

@@ -7,7 +7,7 @@ rotations about +-z and its in-plane translations; path points and contact spher
 the segments."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -58,6 +58,7 @@ class PlanarModel:
     limit_forces: list
     ignored: list
     bodies: dict                # every body -> the segment it is part of (welded bodies merged)
+    expression_forces: list = field(default_factory=list)   # ExpressionCoordinateForce
 
 
 def _planar_axes(joint: OsimJoint, source: str):
@@ -184,7 +185,7 @@ def planarize(osim: OsimModel) -> PlanarModel:
                        list(osim.actuators), _place_contacts(osim, source, place),
                        list(osim.limit_forces), ignored,
                        {body: segment for body, (segment, _) in place.body_offsets.items()
-                        if segment != GROUND})
+                        if segment != GROUND}, list(osim.expression_forces))
 
 
 def _merge_bodies(name, bodies_and_offsets):
