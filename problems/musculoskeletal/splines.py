@@ -128,3 +128,23 @@ def _third_divided_difference(x, y):
     first = np.diff(y) / np.diff(x)
     second = np.diff(first) / (x[2:] - x[:-2])
     return (second[1] - second[0]) / (x[3] - x[0])
+
+
+def shifted(function, shift: float):
+    """``function + shift`` as a function of the same kind (so that it can be written back to an
+    .osim file): the constant term moves; a SimmSpline's knots move (the interpolating spline is
+    linear in its knot values and reproduces constants); a MultiplierFunction's inner function
+    moves by shift / scale."""
+    shift = float(shift)
+    if isinstance(function, Constant):
+        return Constant(function.value + shift)
+    if isinstance(function, LinearFunction):
+        return LinearFunction(function.slope, function.intercept + shift)
+    if isinstance(function, PolynomialFunction):
+        return PolynomialFunction(tuple(function.coefficients[:-1]) + (function.coefficients[-1] + shift,))
+    if isinstance(function, SimmSpline):
+        return SimmSpline(function.x, function.y + shift)
+    if isinstance(function, MultiplierFunction) and function.scale != 0.0:
+        return MultiplierFunction(shifted(function.function, shift / function.scale), function.scale)
+    raise ModelError(f"cannot shift {function!r}: expected one of the functions of this module")
+

@@ -35,7 +35,7 @@ def plot_page(page: str, cycles: dict, toe_off: dict, band: Band | None, path, n
     fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.9 * rows + 1.3), squeeze=False)
     for ax, quantity in zip(axes.flat, quantities):
         convention.draw_band(ax, band, quantity.key)
-        for side, cycle in cycles.items():
+        for side, cycle in sorted(cycles.items()):       # left first, right on top
             if quantity.key in cycle:
                 convention.draw_side(ax, cycle, quantity.key, side, toe_off.get(side))
         convention.format_axes(ax, quantity)
@@ -57,11 +57,11 @@ def plot_activations(cycles: dict, toe_off: dict, path, emg: dict | None = None,
     rows = max(1, math.ceil(len(muscles) / columns))
     fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.3 * rows + 1.3), squeeze=False)
     for ax, muscle in zip(axes.flat, muscles):
-        for side, cycle in cycles.items():
+        for side, cycle in sorted(cycles.items()):
             column = f"{muscle}_{side}"
             if column in cycle:
                 ax.plot(cycle["cycle_percent"], cycle[column], color=convention.SIDE_COLOURS[side],
-                        lw=1.6, label=convention.SIDE_NAMES[side])
+                        lw=convention.SIDE_WIDTHS[side], label=convention.SIDE_NAMES[side])
                 if toe_off.get(side) is not None:
                     ax.axvline(toe_off[side], color=convention.SIDE_COLOURS[side], ls="--", lw=0.8,
                                label=f"{convention.SIDE_NAMES[side]} toe-off")

@@ -11,6 +11,7 @@ from problems.musculoskeletal.osim.frames import Offset2D
 from problems.musculoskeletal.osim.functions import parse_function
 from problems.musculoskeletal.osim.xml_reader import last_name, set_objects
 from problems.musculoskeletal.paths.points import ConditionalPathPoint, MovingPathPoint, PathPoint
+from problems.musculoskeletal.splines import shifted
 
 
 @dataclass
@@ -87,6 +88,6 @@ def model_point(where, point: PlanarPathPoint):
     for axis, (coordinate, function) in point.moving.items():
         shift = offset.origin[axis] if axis < 2 else point.z
         name = "xyz"[axis]
-        kwargs[name] = function if shift == 0.0 else (lambda v, f=function, c=shift: c + f(v))
+        kwargs[name] = function if shift == 0.0 else shifted(function, shift)
         kwargs[f"{name}_coordinate"] = coordinate
     return MovingPathPoint(point.segment, location, **kwargs)
