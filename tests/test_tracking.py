@@ -129,8 +129,9 @@ def test_muscle_driven_tracking_converges(rigid_result):
 def test_outputs_are_written_and_sto_opens(rigid_result, tmp_path):
     summary = write_tracking(rigid_result, tmp_path)
     for name in ("angles.csv", "velocities.csv", "moments.csv", "activations.csv", "muscle_forces.csv",
-                 "grf.csv", "coordinates.sto", "grf.sto", "activations.sto", "angles.png", "grf.png",
-                 "activations.png", "summary.json"):
+                 "grf.csv", "coordinates.sto", "grf.mot", "external_loads.xml", "model.osim",
+                 "activations.sto", "kinematics.png", "kinetics.png", "grf.png", "activations.png",
+                 "summary.json"):
         assert (tmp_path / name).stat().st_size > 0, name
     on_disk = json.loads((tmp_path / "summary.json").read_text())
     for key in ("status", "success", "objective", "iterations", "wall_s", "intervals", "scheme",
@@ -138,10 +139,10 @@ def test_outputs_are_written_and_sto_opens(rigid_result, tmp_path):
         assert key in on_disk, key
     assert on_disk["success"] is True and on_disk["intervals"] == COARSE
     assert on_disk["rms_angle_deg"] == pytest.approx(summary["rms_angle_deg"])
-    coordinates, header = io.read_sto(tmp_path / "coordinates.sto")
-    angles = np.loadtxt(tmp_path / "angles.csv", delimiter=",", skiprows=1)
+    coordinates, header = io.read_sto(tmp_path / "coordinates.sto")     # a full stride: the half
+    angles = np.loadtxt(tmp_path / "angles.csv", delimiter=",", skiprows=1)   # cycle comes first
     knee = list(coordinates.columns).index("knee_angle_r")
-    assert np.degrees(coordinates["knee_angle_r"].to_numpy()) == pytest.approx(angles[:, knee], abs=1e-6)
+    assert np.degrees(coordinates["knee_angle_r"].to_numpy()[:len(angles)]) == pytest.approx(angles[:, knee], abs=1e-6)
 
 
 def test_unconverged_solve_writes_files_with_success_false(tmp_path, capsys):
