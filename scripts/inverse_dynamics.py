@@ -12,10 +12,7 @@ import json
 import sys
 import warnings
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from pathlib import Path
 
 from problems.errors import DataError  # noqa: E402
 from problems.gait import cli  # noqa: E402
@@ -24,7 +21,11 @@ from problems.gait.analysis.static_optimization import solve_static_optimization
 from problems.gait.data import dataset  # noqa: E402
 from problems.gait.data.raw_trial import read_raw_trial  # noqa: E402
 from problems.musculoskeletal import gait_model  # noqa: E402
-from collocation.files import save_figure, write_atomic  # noqa: E402
+from collocation.files import write_atomic  # noqa: E402
+from problems.gait.results import convention  # noqa: E402
+from problems.gait.results.convention import Band  # noqa: E402
+from problems.gait.results.normative import clinical_inverse_dynamics  # noqa: E402
+from problems.gait.results.plots import plot_page  # noqa: E402
 from problems.gait.data.validation import GapWarning  # noqa: E402
 
 JOINTS = (("hip", "hip_flexion_r"), ("knee", "knee_flexion_r"), ("ankle", "ankle_dorsiflexion_r"))
@@ -65,28 +66,14 @@ def muscle_joint_reactions(reduced):
             for joint, _ in JOINTS for axis in "xy"}
 
 
-def plot(mean, sd, path):
-    quantities = [("angle (deg)", lambda j, a: a), ("moment (N m/kg)", lambda j, a: f"{j}_moment_r"),
-                  ("power (W/kg)", lambda j, a: f"{j}_power_r"), ("force y (N/kg)", lambda j, a: f"{j}_force_y_r"),
-                  ("reaction y (N/kg)", lambda j, a: f"{j}_reaction_y_r")]
-    figure, axes = plt.subplots(len(quantities), len(JOINTS), figsize=(11, 12), sharex=True)
-    x = mean["cycle_percent"]
-    for row, (label, column_of) in enumerate(quantities):
-        for col, (joint, angle) in enumerate(JOINTS):
-            column = column_of(joint, angle)
-            axis = axes[row, col]
-            axis.fill_between(x, mean[column] - sd[column], mean[column] + sd[column], alpha=0.3)
-            axis.plot(x, mean[column])
-            axis.axhline(0, color="k", lw=0.5)
-            if row == 0:
-                axis.set_title(joint)
-            if col == 0:
-                axis.set_ylabel(label)
-            if row == len(quantities) - 1:
-                axis.set_xlabel("% gait cycle")
-    figure.tight_layout()
-    save_figure(figure, path, dpi=100)
-    plt.close(figure)
+def plot(mean, sd, path, stance_percent, source):
+    """The right leg's angles, moments and powers (mean, SD band) in the clinical convention."""
+    table = clinical_inverse_dynamics(mean, sd).assign(
+        **{q.key: mean[q.key] for q in convention.KINEMATICS if q.key in mean},
+        **{f"{q.key}_sd": sd[q.key] for q in convention.KINEMATICS if q.key in sd})
+    band = Band(table, f"{Path(source).name}, ± 1 SD over its cycles", tracked=False)
+    return plot_page("inverse_dynamics", {"r": table}, {"r": stance_percent}, band, path,
+                     note="link-segment inverse dynamics (Winter 2009) of the measured trial")
 
 
 @cli.command
@@ -120,9 +107,9 @@ def main(argv=None):
     header = HEADER.format(cycles=len(reduced.events.heel_strikes) - 1, source=args.data,
                            mass=args.body_mass, cutoff=args.cutoff)
     write_atomic(out / "inverse_dynamics.csv", header + table.to_csv(index=False, float_format="%.6g"))
-    plot(mean, sd, out / "inverse_dynamics.png")
-    outputs.finish()
     stance = reduced.events.stance_fractions().mean()
+    plot(mean, sd, out / "inverse_dynamics.png", 100 * float(stance), args.data)
+    outputs.finish()
     print(json.dumps({"csv": str(out / "inverse_dynamics.csv"), "png": str(out / "inverse_dynamics.png"),
                       "peak_plantarflexor_moment_N_m_per_kg": round(float(-mean["ankle_moment_r"].min()), 3),
                       "peak_swing_knee_flexion_deg": round(float(mean["knee_flexion_r"].max()), 2),

@@ -140,3 +140,17 @@ def test_opensim_files_cover_one_periodic_stride(tracking, tmp_path):
     assert right[half:] == pytest.approx(left[:len(right) - half], abs=1e-9)   # mirrored feet
     assert loads["grf_r"].applied_to_body == "calcn_r"
     assert (tmp_path / "model.osim").read_text().count("<CustomJoint") == len(gp.model.joints)
+
+
+def test_what_if_comparison_follows_the_convention():
+    from problems.gait.studies.report import COMPARED, _comparison_figure
+    band = normative.read_normative()
+    base = band.frame.rename(columns={key: column for column, key, _ in COMPARED})
+    case = base.assign(knee_flexion_r_deg=0.5 * base["knee_flexion_r_deg"])
+    figure = _comparison_figure(plots.pyplot(), base, case, "weak_quadriceps", band)
+    ax = next(ax for ax in figure.axes if ax.get_title() == "knee flexion")
+    assert ax.get_xlim() == (0.0, 100.0) and ax.get_xlabel() == "% gait cycle"
+    toe_offs = [line.get_xdata()[0] for line in ax.get_lines() if line.get_label().endswith("toe-off")]
+    assert toe_offs[0] == pytest.approx(band.toe_off, abs=1.0)
+    assert "embedded trial" in figure._suptitle.get_text() and "not tracked" in figure._suptitle.get_text()
+    plots.pyplot().close(figure)

@@ -22,7 +22,9 @@ def pyplot():
 
 PAGES = {"kinematics": ("Kinematics", convention.KINEMATICS, 4),
          "kinetics": ("Kinetics: net internal joint moments and powers", convention.KINETICS, 3),
-         "grf": ("Ground reaction forces", convention.GRF, 2)}
+         "grf": ("Ground reaction forces", convention.GRF, 2),
+         "inverse_dynamics": ("Right leg: angles, net internal joint moments and powers",
+                              convention.KINEMATICS[1:] + convention.KINETICS, 3)}
 
 
 def plot_page(page: str, cycles: dict, toe_off: dict, band: Band | None, path, note: str | None = None):
@@ -98,7 +100,7 @@ def plot_solution(cycles: dict, toe_off: dict, band: Band | None, kinetics_band:
     :func:`problems.gait.results.clinical.side_cycles`) in `directory`: {file name: figure}."""
     clinical = {side: convention.clinical(cycle, side) for side, cycle in cycles.items()}
     figures = {f"{page}.png": plot_page(page, clinical, toe_off, kinetics_band if page == "kinetics" else band,
-                                        directory / f"{page}.png", note) for page in PAGES}
+                                        directory / f"{page}.png", note) for page in ("kinematics", "kinetics", "grf")}
     muscles = {side: cycle[["cycle_percent"] + [c for c in cycle.columns if c.startswith("act:")]]
                .rename(columns=lambda c: c[4:] if c.startswith("act:") else c)
                for side, cycle in cycles.items()}

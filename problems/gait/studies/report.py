@@ -7,6 +7,8 @@ from pathlib import Path
 import pandas as pd
 
 from collocation.files import save_figure, write_atomic
+from problems.gait.results import convention, stride
+from problems.gait.results.normative import read_normative
 from problems.gait.results.plots import pyplot
 from problems.gait.studies.config import BASELINE, Study, case_directory
 
@@ -39,12 +41,31 @@ def write_summary(study: Study, out_dir, done: dict):
 
 # ----------------------------------------------------------------------------- plots
 
-#: Columns of each case's ``gait_cycle.csv`` (written by the solver) compared with the baseline.
-COMPARED = [("hip_flexion_r_deg", "hip flexion (deg)"), ("knee_flexion_r_deg", "knee flexion (deg)"),
-            ("ankle_dorsiflexion_r_deg", "ankle dorsiflexion (deg)"), ("grf_y_r_bw", "vertical GRF (BW)"),
-            ("ankle_plantarflexion_moment_r_Nm_per_kg", "ankle plantarflexion moment (N·m/kg)"),
-            ("knee_extension_moment_r_Nm_per_kg", "knee extension moment (N·m/kg)")]
+#: Columns of each case's ``gait_cycle.csv`` (written by the solver) compared with the baseline,
+#: with the clinical quantity (convention) each one is and the sign from the column to it.
+COMPARED = [("hip_flexion_r_deg", "hip_flexion", 1.0), ("knee_flexion_r_deg", "knee_flexion", 1.0),
+            ("ankle_dorsiflexion_r_deg", "ankle_dorsiflexion", 1.0), ("grf_y_r_bw", "grf_y", 1.0),
+            ("ankle_plantarflexion_moment_r_Nm_per_kg", "ankle_moment", 1.0),
+            ("knee_extension_moment_r_Nm_per_kg", "knee_moment", 1.0)]
 CYCLE_TABLE = "gait_cycle.csv"
+
+
+def _comparison_figure(plt, baseline, data, case: str, band):
+    """The right side's cycle of a case against the baseline's, in the clinical convention, with
+    the embedded trial's band (not tracked) and each one's toe-off."""
+    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
+    for ax, (column, key, sign) in zip(axes.flat, COMPARED):
+        convention.draw_band(ax, band, key)
+        for table, label, style in ((baseline, BASELINE, dict(color="k", ls="--")), (data, case, dict(color="C3"))):
+            if column in table:
+                ax.plot(table["cycle_percent"], sign * table[column], lw=1.6, label=label, **style)
+                time, vgrf = table["cycle_percent"].to_numpy(), table["grf_y_r_bw"].to_numpy()
+                ax.axvline(stride.contact_events(time, vgrf)[1], lw=0.8, label=f"{label} toe-off", **style)
+        convention.format_axes(ax, convention.QUANTITIES[key])
+    convention.page_title(fig, f"{case} vs {BASELINE} (right side)", band,
+                          "predictions compared with the embedded trial")
+    convention.page_legend(fig, axes.flat)
+    return fig
 
 
 def plot_study(study: Study, out_dir, done: dict, summary) -> list:
@@ -55,7 +76,7 @@ def plot_study(study: Study, out_dir, done: dict, summary) -> list:
     out_dir = Path(out_dir)
     plots = out_dir / "plots"
     plots.mkdir(parents=True, exist_ok=True)
-    written = []
+    written, band = [], read_normative()
     baseline_table = case_directory(out_dir, BASELINE) / CYCLE_TABLE
     baseline = pd.read_csv(baseline_table) if done.get(BASELINE, {}).get("success") and baseline_table.exists() else None
     for case in study.cases:
@@ -63,16 +84,8 @@ def plot_study(study: Study, out_dir, done: dict, summary) -> list:
         if case.name == BASELINE or baseline is None or not done.get(case.name, {}).get("success") or not table.exists():
             continue
         data = pd.read_csv(table)
-        fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
-        for ax, (column, label) in zip(axes.flat, COMPARED):
-            if column in baseline and column in data:
-                ax.plot(baseline["cycle_percent"], baseline[column], "k--", label=BASELINE)
-                ax.plot(data["cycle_percent"], data[column], "C3", label=case.name)
-            ax.set_title(label, fontsize=9)
-            ax.set_xlabel("% gait cycle")
-        next((ax for ax in axes.flat if ax.lines), axes.flat[0]).legend(fontsize=8)
-        fig.suptitle(" ".join(case.alterations) or case.name)
-        fig.tight_layout()
+        fig = _comparison_figure(plt, baseline, data, case.name, band)
+        fig.tight_layout(rect=(0, 0.07, 1, 0.9))
         written.append(save_figure(fig, plots / f"{case.name}_vs_baseline.png"))
         plt.close(fig)
     ok = summary[summary["success"] == True]  # noqa: E712 (pandas element-wise)

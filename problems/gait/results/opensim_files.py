@@ -1,0 +1,90 @@
+"""Result files that open in the OpenSim GUI: the model and one full stride of its motion.
+
+``model.osim`` (:func:`problems.musculoskeletal.osim.writer.write_osim`), ``coordinates.sto``
+(coordinate names, degrees, ``inDegrees=yes``), ``grf.mot`` (OpenSim's columns
+``ground_force_<side>_vx`` ..., ``_px`` ..., ``ground_torque_<side>_x`` ...), ``external_loads.xml``
+(one ExternalForce per foot, applied to the body that carries its contact spheres, reading
+``grf.mot``) and each actuation block's files (``activations.sto``). In the GUI: File > Open Model
+(``model.osim``), File > Load Motion (``coordinates.sto``), then Associate Motion Data
+(``grf.mot``) to see the GRF arrows.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+import pandas as pd
+
+from collocation.files import write_atomic
+from problems.gait.data import io
+from problems.gait.ocp.naming import AXES
+from problems.gait.ocp.problem import GaitOCP
+from problems.gait.results.stride import full_stride
+from problems.musculoskeletal.osim.writer import write_osim
+
+GRF_FILE, LOADS_FILE, MODEL_FILE, COORDINATES_FILE = "grf.mot", "external_loads.xml", "model.osim", "coordinates.sto"
+
+
+def grf_columns(gp: GaitOCP, solution) -> dict:
+    """OpenSim's GRF columns of each foot (N, m, N·m; a planar model's z components are 0)."""
+    columns = {}
+    for side, reaction in gp.grf.items():
+        force, cop = solution.evaluate(reaction.force), solution.evaluate(reaction.center_of_pressure)
+        free = solution.evaluate(reaction.free_moment)[:, 0] if force.shape[1] == 3 else 0.0 * force[:, 0]
+        for k, axis in enumerate(AXES):
+            columns[f"ground_force_{side}_v{axis}"] = force[:, k] if k < force.shape[1] else 0.0 * free
+            columns[f"ground_force_{side}_p{axis}"] = cop[:, k] if k < cop.shape[1] else 0.0 * free
+            columns[f"ground_torque_{side}_{axis}"] = free if axis == "y" else 0.0 * free
+    return columns
+
+
+def stride_frames(gp: GaitOCP, solution) -> dict:
+    """{file name: DataFrame over one full stride} of the motion files."""
+    q = solution.evaluate(gp.q)
+    files = {COORDINATES_FILE: {c: q[:, i] for i, c in enumerate(gp.coordinates)},
+             GRF_FILE: grf_columns(gp, solution)}
+    for block in gp.actuation:
+        files.update(block.sto_files(gp, solution))
+    frame = pd.DataFrame({"time": solution.time - solution.t0,
+                          **{c: v for columns in files.values() for c, v in columns.items()}})
+    shifted = ([gp.travel] if gp.travel else []) + [f"ground_force_{s}_px" for s in gp.grf]
+    stride = full_stride(frame, gp.boundary, shifted)
+    return {name: stride[["time", *columns]] for name, columns in files.items()}
+
+
+def external_loads_xml(gp: GaitOCP, datafile: str = GRF_FILE) -> str:
+    """An ExternalLoads document with one ExternalForce per foot reading `datafile`."""
+    forces = []
+    for side in gp.grf:
+        body = next(c.segment for c in gp.model.contacts if c.foot == side)
+        forces.append(f"""      <ExternalForce name="grf_{side}">
+        <applied_to_body>{escape(body)}</applied_to_body>
+        <force_expressed_in_body>ground</force_expressed_in_body>
+        <point_expressed_in_body>ground</point_expressed_in_body>
+        <force_identifier>ground_force_{side}_v</force_identifier>
+        <point_identifier>ground_force_{side}_p</point_identifier>
+        <torque_identifier>ground_torque_{side}_</torque_identifier>
+      </ExternalForce>""")
+    return (f"""<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+  <ExternalLoads name="external_loads">
+    <objects>
+{chr(10).join(forces)}
+    </objects>
+    <datafile>{escape(datafile)}</datafile>
+  </ExternalLoads>
+</OpenSimDocument>
+""")
+
+
+def write_opensim_files(gp: GaitOCP, solution, directory, control_bounds: dict | None = None) -> list:
+    """Write the model, the full-stride motion files and the ExternalLoads file (atomically)
+    into `directory`; returns the paths."""
+    directory = Path(directory)
+    written = [write_osim(gp.model, directory / MODEL_FILE, control_bounds=control_bounds)]
+    for name, frame in stride_frames(gp, solution).items():
+        io.write_sto(directory / name, frame, in_degrees=name == COORDINATES_FILE, name=Path(name).stem)
+        written.append(directory / name)
+    if gp.grf:
+        written.append(write_atomic(directory / LOADS_FILE, external_loads_xml(gp)))
+    return written
