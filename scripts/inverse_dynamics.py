@@ -69,9 +69,9 @@ def muscle_joint_reactions(reduced):
 def plot(mean, sd, path, stance_percent, source):
     """The right leg's angles, moments and powers (mean, SD band) in the clinical convention."""
     table = clinical_inverse_dynamics(mean, sd).assign(
-        **{q.key: mean[q.key] for q in convention.KINEMATICS if q.key in mean},
-        **{f"{q.key}_sd": sd[q.key] for q in convention.KINEMATICS if q.key in sd})
-    band = Band(table, f"{Path(source).name}, ± 1 SD over its cycles", tracked=False)
+        **{q.key: mean[f"{q.key}_r"] for q in convention.KINEMATICS if f"{q.key}_r" in mean},
+        **{f"{q.key}_sd": sd[f"{q.key}_r"] for q in convention.KINEMATICS if f"{q.key}_r" in sd})
+    band = Band(table, f"{Path(source).name}, spread over its gait cycles", tracked=None)
     return plot_page("inverse_dynamics", {"r": table}, {"r": stance_percent}, band, path,
                      note="link-segment inverse dynamics (Winter 2009) of the measured trial")
 

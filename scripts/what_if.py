@@ -7,7 +7,7 @@
 
 Each --alter (one or more specs) is one case, solved from the baseline's solution; a config file
 adds sweeps solved by continuation (each step warm-starts from the previous one). Finished cases
-are checkpointed in DIR/cases/<name>/; DIR/summary.csv has one row per case and DIR/plots/ the
+are checkpointed in DIR/cases/<name>/ (with model.osim and the stride's OpenSim files); DIR/summary.csv has one row per case and DIR/plots/ the
 comparisons with the baseline. Exit status: 0 every case converged, 1 some case failed, 2 bad input.
 """
 import argparse

@@ -81,14 +81,16 @@ def clinical(frame: pd.DataFrame, side: str, quantities=tuple(QUANTITIES.values(
 @dataclass
 class Band:
     """A comparison band: ``frame`` (``cycle_percent``, ``<key>`` and ``<key>_sd`` columns in
-    clinical signs), the `source` named on every page, whether it was `tracked`, its toe-off (%)."""
+    clinical signs), the `source` named on every page, whether it was `tracked` (None: the band
+    is the plotted data's own spread), its toe-off (%)."""
     frame: pd.DataFrame
     source: str
-    tracked: bool = False
+    tracked: bool | None = False
     toe_off: float | None = None
 
     def caption(self) -> str:
-        return f"grey: {self.source}, mean ± 1 SD ({'tracked' if self.tracked else 'not tracked'})"
+        remark = {True: " (tracked)", False: " (not tracked)", None: ""}[self.tracked]
+        return f"grey: {self.source}, mean ± 1 SD{remark}"
 
 
 def format_axes(ax, quantity: Quantity) -> None:
@@ -134,7 +136,8 @@ def page_legend(fig, axes) -> None:
                    ncol=min(len(entries), 6), fontsize=8, frameon=False)
 
 
-def page_title(fig, title: str, band: Band | None, note: str | None = None) -> None:
-    """The page title with the comparison band's source (and a note such as the speeds)."""
-    lines = [title] + ([band.caption()] if band is not None else ["no comparison data"])
+def page_title(fig, title: str, band: Band | None, note: str | None = None, compared: bool = True) -> None:
+    """The page title with the comparison band's source ("no comparison data" on a `compared`
+    page without a band) and a note such as the speeds."""
+    lines = [title] + ([band.caption()] if band is not None else ["no comparison data"] if compared else [])
     fig.suptitle("\n".join(lines + ([note] if note else [])), fontsize=9)

@@ -34,7 +34,7 @@ def plot_page(page: str, cycles: dict, toe_off: dict, band: Band | None, path, n
     quantities = [q for q in quantities if any(q.key in c for c in cycles.values())]
     plt = pyplot()
     rows = max(1, math.ceil(len(quantities) / columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.9 * rows + 1.3), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.9 * rows + 1.2), squeeze=False)
     for ax, quantity in zip(axes.flat, quantities):
         convention.draw_band(ax, band, quantity.key)
         for side, cycle in sorted(cycles.items()):       # left first, right on top
@@ -57,7 +57,7 @@ def plot_activations(cycles: dict, toe_off: dict, path, emg: dict | None = None,
     plt = pyplot()
     columns = 3
     rows = max(1, math.ceil(len(muscles) / columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.3 * rows + 1.3), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.3 * rows + 1.2), squeeze=False)
     for ax, muscle in zip(axes.flat, muscles):
         for side, cycle in sorted(cycles.items()):
             column = f"{muscle}_{side}"
@@ -78,16 +78,17 @@ def plot_activations(cycles: dict, toe_off: dict, path, emg: dict | None = None,
     for ax in list(axes.flat)[len(muscles):]:
         ax.axis("off")
     note = (note + "\n" if note else "") + ("EMG on/off: black bars" if emg else "no EMG in the data")
-    return _finish(fig, axes.flat, "Muscle activations", None, note, path)
+    return _finish(fig, axes.flat, "Muscle activations", None, note, path, compared=False)
 
 
-def _finish(fig, axes, title, band, note, path):
+def _finish(fig, axes, title, band, note, path, compared=True):
     """Title with the band's source, one page legend, layout, atomic save, close."""
     axes = list(axes)
-    convention.page_title(fig, title, band, note)
+    convention.page_title(fig, title, band, note, compared)
     convention.page_legend(fig, axes)
     try:
-        fig.tight_layout(rect=(0, 0.07, 1, 0.9))
+        height = fig.get_figheight()                 # inches: room for the title and the legend
+        fig.tight_layout(rect=(0, 0.45 / height, 1, 1 - 0.7 / height))
         save_figure(fig, path)
     finally:
         pyplot().close(fig)
