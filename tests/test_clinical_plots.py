@@ -154,3 +154,22 @@ def test_what_if_comparison_follows_the_convention():
     assert toe_offs[0] == pytest.approx(band.toe_off, abs=1.0)
     assert "embedded trial" in figure._suptitle.get_text() and "not tracked" in figure._suptitle.get_text()
     plots.pyplot().close(figure)
+
+
+def test_the_normative_file_is_the_embedded_trial_rebuilt():
+    table, header = normative.embedded_trial_table()
+    band = normative.read_normative()
+    assert band.source == header["source"] and band.toe_off == pytest.approx(float(header["toe_off_percent"]))
+    assert list(band.frame.columns) == list(table.columns)
+    assert np.allclose(band.frame.to_numpy(), table.to_numpy(), rtol=1e-5, atol=1e-5)
+    # clinical signs: plantarflexor moment and push-off power positive in late stance
+    late = band.frame[(band.frame.cycle_percent > 40) & (band.frame.cycle_percent < 65)]
+    assert late["ankle_moment"].max() > 1.0 and late["ankle_power"].max() > 2.0
+
+
+def test_a_normative_file_without_its_source_is_refused(tmp_path):
+    from problems.errors import DataError
+    path = tmp_path / "norm.csv"
+    path.write_text("cycle_percent,knee_flexion\n0,5\n100,5\n")
+    with pytest.raises(DataError, match="needs a '# source: ...' line"):
+        normative.read_normative(path)
