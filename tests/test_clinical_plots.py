@@ -140,6 +140,14 @@ def test_opensim_files_cover_one_periodic_stride(tracking, tmp_path):
     assert right[half:] == pytest.approx(left[:len(right) - half], abs=1e-9)   # mirrored feet
     assert loads["grf_r"].applied_to_body == "calcn_r"
     assert (tmp_path / "model.osim").read_text().count("<CustomJoint") == len(gp.model.joints)
+    states, header = io.read_sto(tmp_path / "states.sto")          # degrees on disk, radians read
+    assert header["in_degrees"] is True
+    knee_r, knee_l = states["/jointset/knee_r/knee_angle_r/value"], states["/jointset/knee_l/knee_angle_l/value"]
+    assert knee_r.to_numpy() == pytest.approx(coordinates["knee_angle_r"].to_numpy(), abs=1e-9)
+    assert knee_r.to_numpy()[half:] == pytest.approx(knee_l.to_numpy()[:len(knee_r) - half], abs=1e-9)
+    speed = states["/jointset/knee_r/knee_angle_r/speed"].to_numpy()
+    solved = solution.evaluate(gp.qd)[:, gp.coordinates.index("knee_angle_r")]    # rad/s, read back
+    assert speed[:len(solved)] == pytest.approx(solved, abs=1e-9)
 
 
 def test_what_if_comparison_follows_the_convention():

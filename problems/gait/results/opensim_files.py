@@ -1,7 +1,9 @@
 """Result files that open in the OpenSim GUI: the model and one full stride of its motion.
 
 ``model.osim`` (:func:`problems.musculoskeletal.osim.writer.write_osim`), ``coordinates.sto``
-(coordinate names, degrees, ``inDegrees=yes``), ``grf.mot`` (OpenSim's columns
+(coordinate names, degrees, ``inDegrees=yes``), ``states.sto`` (OpenSim 4 state paths
+``/jointset/<joint>/<coordinate>/value`` and ``/speed`` in degrees, and the muscles'
+``/forceset/<muscle>/activation``: loaded as a motion it colours the muscles), ``grf.mot`` (OpenSim's columns
 ``ground_force_<side>_vx`` ..., ``_px`` ..., ``ground_torque_<side>_x`` ...), ``external_loads.xml``
 (one ExternalForce per foot, applied to the body that carries its contact spheres, reading
 ``grf.mot``) and each actuation block's files (``activations.sto``). In the GUI: File > Open Model
@@ -22,7 +24,9 @@ from problems.gait.ocp.problem import GaitOCP
 from problems.gait.results.stride import full_stride
 from problems.musculoskeletal.osim.writer import write_osim
 
-GRF_FILE, LOADS_FILE, MODEL_FILE, COORDINATES_FILE = "grf.mot", "external_loads.xml", "model.osim", "coordinates.sto"
+GRF_FILE, LOADS_FILE, MODEL_FILE = "grf.mot", "external_loads.xml", "model.osim"
+COORDINATES_FILE, STATES_FILE = "coordinates.sto", "states.sto"
+IN_DEGREES = (COORDINATES_FILE, STATES_FILE)
 
 
 def grf_columns(gp: GaitOCP, solution) -> dict:
@@ -40,14 +44,20 @@ def grf_columns(gp: GaitOCP, solution) -> dict:
 
 def stride_frames(gp: GaitOCP, solution) -> dict:
     """{file name: DataFrame over one full stride} of the motion files."""
-    q = solution.evaluate(gp.q)
+    q, qd = solution.evaluate(gp.q), solution.evaluate(gp.qd)
+    joint_of = {c: joint.name for joint in gp.model.joints for c in joint.coordinate_names}
     files = {COORDINATES_FILE: {c: q[:, i] for i, c in enumerate(gp.coordinates)},
              GRF_FILE: grf_columns(gp, solution)}
     for block in gp.actuation:
         files.update(block.sto_files(gp, solution))
+    states = {}
+    for i, c in enumerate(gp.coordinates):
+        states.update({f"/jointset/{joint_of[c]}/{c}/value": q[:, i], f"/jointset/{joint_of[c]}/{c}/speed": qd[:, i]})
+    files[STATES_FILE] = {**states, **files.get("activations.sto", {})}
     frame = pd.DataFrame({"time": solution.time - solution.t0,
                           **{c: v for columns in files.values() for c, v in columns.items()}})
-    shifted = ([gp.travel] if gp.travel else []) + [f"ground_force_{s}_px" for s in gp.grf]
+    travel = f"/jointset/{joint_of[gp.travel]}/{gp.travel}/value" if gp.travel else None
+    shifted = ([gp.travel, travel] if gp.travel else []) + [f"ground_force_{s}_px" for s in gp.grf]
     stride = full_stride(frame, gp.boundary, shifted)
     return {name: stride[["time", *columns]] for name, columns in files.items()}
 
@@ -83,7 +93,7 @@ def write_opensim_files(gp: GaitOCP, solution, directory, control_bounds: dict |
     directory = Path(directory)
     written = [write_osim(gp.model, directory / MODEL_FILE, control_bounds=control_bounds)]
     for name, frame in stride_frames(gp, solution).items():
-        io.write_sto(directory / name, frame, in_degrees=name == COORDINATES_FILE, name=Path(name).stem)
+        io.write_sto(directory / name, frame, in_degrees=name in IN_DEGREES, name=Path(name).stem)
         written.append(directory / name)
     if gp.grf:
         written.append(write_atomic(directory / LOADS_FILE, external_loads_xml(gp)))

@@ -4,10 +4,13 @@ heel strike.
 A symmetric half-cycle solution (``x(T) = mirror(x(0))``) is completed by its mirror image: the
 second half of the stride is the first with right and left swapped, half a stride further on
 (:func:`full_stride`). A periodic solution is already one stride; a free one is only its window.
-Column names carry their side as an ``_r`` / ``_l`` token (``knee_angle_r``, ``grf_y_r``,
-``force_x_r_N``, ``ground_force_r_vx``); :func:`swap_sides` exchanges them.
+Column names carry their side as an ``r`` / ``l`` token between ``_`` or ``/`` (``knee_angle_r``,
+``grf_y_r``, ``force_x_r_N``, ``ground_force_r_vx``, ``/jointset/hip_r/hip_flexion_r/value``);
+:func:`swap_sides` exchanges them.
 """
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pandas as pd
@@ -17,11 +20,12 @@ from problems.errors import DataError
 STANCE_THRESHOLD_BW = 0.03             # vertical GRF above 3 % BW counts as foot contact
 CYCLES = {"symmetric": 0.5, "periodic": 1.0, "free": None}   # gait cycles per horizon, by boundary
 _OTHER = {"r": "l", "l": "r"}
+_SIDE_TOKEN = re.compile(r"(?<![^_/])[rl](?![^_/])")
 
 
 def swap_sides(column: str) -> str:
-    """The other side's column: every ``r`` / ``l`` token between underscores is exchanged."""
-    return "_".join(_OTHER.get(token, token) for token in column.split("_"))
+    """The other side's column: every ``r`` / ``l`` token between ``_`` or ``/`` is exchanged."""
+    return _SIDE_TOKEN.sub(lambda match: _OTHER[match.group(0)], column)
 
 
 def full_stride(frame: pd.DataFrame, boundary: str, shifted=()) -> pd.DataFrame:
