@@ -10,7 +10,7 @@ minimises muscle effort per distance, with a penalty on vertical GRF above 1.2 b
 (foot-ground impact); the stride time is free. The embedded trial only seeds the
 initial guess: its inverse dynamics, solved first at the trial's own speed (0.99 m/s) on half the
 mesh, then continued to the requested speed. Writes tables (CSV), one full stride for OpenSim
-(model.osim with the alterations, coordinates.sto, grf.mot + external_loads.xml, activations.sto),
+(model.osim with the alterations, coordinates.sto, states.sto, grf.mot + external_loads.xml, activations.sto),
 clinical figures (kinematics, kinetics, grf, activations .png against the embedded trial, not
 tracked), gait_cycle.csv and DIR/summary.json. Exit status: 0 converged, 1 Ipopt did not converge (files
 are still written, with "success": false), 2 bad input.

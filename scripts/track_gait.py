@@ -5,7 +5,7 @@
     python scripts/track_gait.py --data my_cycle.csv --intervals 50 --scheme radau3 --out DIR
     python scripts/track_gait.py --torque-driven --out DIR
 
-Writes tables (CSV), one full stride for OpenSim (model.osim, coordinates.sto, grf.mot +
+Writes tables (CSV), one full stride for OpenSim (model.osim, coordinates.sto, states.sto, grf.mot +
 external_loads.xml, activations.sto), clinical figures (kinematics, kinetics, grf, activations
 .png against the tracked data) and DIR/summary.json. Exit status: 0 converged,
 1 Ipopt did not converge (files are still written, with "success": false), 2 bad input.
