@@ -35,10 +35,11 @@ def grf_columns(gp: GaitOCP, solution) -> dict:
     for side, reaction in gp.grf.items():
         force, cop = solution.evaluate(reaction.force), solution.evaluate(reaction.center_of_pressure)
         free = solution.evaluate(reaction.free_moment)[:, 0] if force.shape[1] == 3 else 0.0 * force[:, 0]
-        for k, axis in enumerate(AXES):
-            columns[f"ground_force_{side}_v{axis}"] = force[:, k] if k < force.shape[1] else 0.0 * free
-            columns[f"ground_force_{side}_p{axis}"] = cop[:, k] if k < cop.shape[1] else 0.0 * free
-            columns[f"ground_torque_{side}_{axis}"] = free if axis == "y" else 0.0 * free
+        columns.update({f"ground_force_{side}_v{a}": force[:, k] if k < force.shape[1] else 0.0 * free
+                        for k, a in enumerate(AXES)})
+        columns.update({f"ground_force_{side}_p{a}": cop[:, k] if k < cop.shape[1] else 0.0 * free
+                        for k, a in enumerate(AXES)})
+        columns.update({f"ground_torque_{side}_{a}": free if a == "y" else 0.0 * free for a in AXES})
     return columns
 
 

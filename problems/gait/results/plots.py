@@ -108,5 +108,5 @@ def plot_solution(cycles: dict, toe_off: dict, band: Band | None, kinetics_band:
     if any(len(m.columns) > 1 for m in muscles.values()):
         figures["activations.png"] = plot_activations(
             {side: m[["cycle_percent"] + [c for c in m.columns if c.endswith(f"_{side}")]]
-             for side, m in muscles.items()}, toe_off, directory / "activations.png", note=note)
+             for side, m in muscles.items()}, toe_off, directory / "activations.png")
     return figures
