@@ -74,10 +74,10 @@ def write_osim(model, path, control_bounds: dict | None = None) -> Path:
     for muscle in model.muscles:
         _muscle(forces, muscle, joint_of, (control_bounds or {}).get(muscle.name, (0.0, 1.0)))
     for element in model.passive:
-        _passive(forces, element, joint_of)
+        _passive(forces, element)
     for actuator in model.actuators:
         holder = _sub(forces, "CoordinateActuator", name=actuator.name)
-        _sub(holder, "coordinate", f"/jointset/{joint_of[actuator.coordinate]}/{actuator.coordinate}")
+        _sub(holder, "coordinate", actuator.coordinate)          # a name, not a path (OpenSim 4)
         _sub(holder, "optimal_force", [actuator.optimal_force])
         _sub(holder, "min_control", [actuator.min_control])
         _sub(holder, "max_control", [actuator.max_control])
@@ -235,9 +235,10 @@ def _path_point(parent, point, name, joint_of) -> None:
     if kind == "ConditionalPathPoint":
         _sub(element, "range", point.range)
         _sub(element, "socket_coordinate", _coordinate_path(point.coordinate, joint_of))
-    elif kind == "MovingPathPoint":
-        for k, (coordinate, function) in sorted(point.moving.items()):
-            axis = "xyz"[k]
+    elif kind == "MovingPathPoint":      # OpenSim takes every component from its function: the
+        first = next(iter(point.moving.values()))[0]           # fixed ones become constants
+        for k, axis in enumerate("xyz"):
+            coordinate, function = point.moving.get(k, (first, Constant(float(point.location[k]))))
             _function(_sub(element, f"{axis}_location"), function)
             _sub(element, f"socket_{axis}_coordinate", _coordinate_path(coordinate, joint_of))
 
@@ -255,7 +256,7 @@ def passive_expression(element: PassiveJoint) -> str:
             f"+{n(element.limit_lower_moment)}*exp(-{n(element.limit_lower_rate)}*(q-{n(element.limit_lower)}))")
 
 
-def _passive(parent, element, joint_of) -> None:
+def _passive(parent, element) -> None:
     if isinstance(element, PassiveJoint):
         name, expression = f"passive_{element.coordinate}", passive_expression(element)
     elif isinstance(element, ExpressionCoordinateForce):
@@ -264,7 +265,7 @@ def _passive(parent, element, joint_of) -> None:
         raise ModelError(f"passive element {type(element).__name__} on {element.coordinate!r} has no "
                          "OpenSim form here (supported: PassiveJoint, ExpressionCoordinateForce)")
     force = _sub(parent, "ExpressionBasedCoordinateForce", name=name)
-    _sub(force, "coordinate", _coordinate_path(element.coordinate, joint_of))
+    _sub(force, "coordinate", element.coordinate)                # a name, not a path (OpenSim 4)
     _sub(force, "expression", expression)
 
 
