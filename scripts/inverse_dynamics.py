@@ -4,7 +4,8 @@
 Writes DIR/inverse_dynamics.csv (time, cycle_percent, right hip/knee/ankle angles in degrees,
 link-segment moments in N m/kg, powers in W/kg, intersegmental joint forces in N/kg with SDs
 across cycles, and joint reaction forces including muscle forces in N/kg from static
-optimization on the gait model) and DIR/inverse_dynamics.png (against % gait cycle).
+optimization on the gait model) and DIR/inverse_dynamics.png (angles, moments and powers ± SD
+against % gait cycle in the clinical convention: extensor and plantarflexor moments positive).
 Default data: the embedded trial.
 """
 import argparse

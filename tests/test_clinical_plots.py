@@ -181,3 +181,20 @@ def test_a_normative_file_without_its_source_is_refused(tmp_path):
     path.write_text("cycle_percent,knee_flexion\n0,5\n100,5\n")
     with pytest.raises(DataError, match="needs a '# source: ...' line"):
         normative.read_normative(path)
+
+
+def test_inverse_dynamics_figure_shows_the_measured_trial_in_clinical_signs(tmp_path):
+    from tests.test_dataset import load_script
+    script = load_script("inverse_dynamics")
+    mean = normative.read_normative().frame
+    table = mean.rename(columns={k: f"{k}_r" for k in ("hip_flexion", "knee_flexion", "ankle_dorsiflexion")})
+    # the script's link-segment columns: flexor / dorsiflexor moments positive
+    for joint in ("hip", "knee", "ankle"):
+        table[f"{joint}_moment_r"] = -mean[f"{joint}_moment"]
+        table[f"{joint}_power_r"] = mean[f"{joint}_power"]
+    figure = script.plot(table, 0.1 * table.abs(), tmp_path / "id.png", 65.0, "rawdata.txt")
+    x, moment = _curve(figure, "ankle plantarflexor moment", "right")
+    assert moment.max() == pytest.approx(mean["ankle_moment"].max()) and moment.max() > 1.0
+    x, knee = _curve(figure, "knee flexion", "right")
+    assert knee.max() > 50 and x[np.argmax(knee)] > 65
+    assert "rawdata.txt" in figure._suptitle.get_text() and (tmp_path / "id.png").stat().st_size > 0
