@@ -1,2 +1,5 @@
 """Outcomes of gait solves: tables (:mod:`.tables`), metrics (:mod:`.metrics`), forward-dynamics
-validation (:mod:`.resimulation`), figures (:mod:`.plots`) and result files (:mod:`.files`)."""
+validation (:mod:`.resimulation`), one full stride (:mod:`.stride`), the clinical convention and
+each side's cycle (:mod:`.convention`, :mod:`.clinical`), comparison bands (:mod:`.normative`),
+figures (:mod:`.plots`), OpenSim result files (:mod:`.opensim_files`) and every result file of a
+solve (:mod:`.files`)."""

@@ -5,6 +5,7 @@ bars where given). Each function returns the figure after saving it (PNG, atomic
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from collocation.files import save_figure
 from problems.gait.ocp.naming import split_side
@@ -99,6 +100,7 @@ def plot_solution(cycles: dict, toe_off: dict, band: Band | None, kinetics_band:
                   directory, note: str | None = None) -> dict:
     """Every page of a solution's side cycles (model columns, see
     :func:`problems.gait.results.clinical.side_cycles`) in `directory`: {file name: figure}."""
+    directory = Path(directory)
     clinical = {side: convention.clinical(cycle, side) for side, cycle in cycles.items()}
     figures = {f"{page}.png": plot_page(page, clinical, toe_off, kinetics_band if page == "kinetics" else band,
                                         directory / f"{page}.png", note) for page in ("kinematics", "kinetics", "grf")}
