@@ -16,7 +16,9 @@ coordinate actuators drive it (``--torque-driven``: the muscles removed, reserve
 other joint coordinate, as Moco's ModOpRemoveMuscles + ModOpAddReserves), Legendre-Gauss-Radau
 collocation of degree 3 over intervals of ``--mesh-interval`` seconds.
 
-Writes tables (CSV), OpenSim .sto files, PNG plots and DIR/summary.json. Exit status: 0 converged,
+Writes tables (CSV), one full stride for OpenSim (model.osim, coordinates.sto, states.sto, grf.mot +
+external_loads.xml, activations.sto), clinical figures (kinematics, kinetics, grf, activations
+.png against the tracked data) and DIR/summary.json. Exit status: 0 converged,
 1 Ipopt did not converge (files are still written, with "success": false), 2 bad input.
 """
 import argparse

@@ -498,7 +498,7 @@ def test_bad_set_files_and_options_raise_model_errors_naming_them(tmp_path):
         load_moco_3d(path_set=paths)
     forces = _changed(tmp_path, FORCES[1], "-1.0*qdot", "-1.0*qdotx")
     with pytest.raises(ModelError, match=r"subject_walk_scaled_ExpressionBasedCoordinateForceSet.xml"
-                                         r": ExpressionBasedCoordinateForce .* unknown .*qdotx"):
+                                         r": <ExpressionBasedCoordinateForce name=.*unknown .*qdotx"):
         load_moco_3d(force_sets=[FORCES[0], forces])
     with pytest.raises(ModelError, match=r"subject_walk_scaled.osim: muscle 'addbrev_r' wraps over "
                                          r"'AB_at_femshaft_r': wrap objects are not supported"):

@@ -192,7 +192,7 @@ def test_force_set_file_errors_and_notes(tmp_path):
         read_force_set(_force_set(tmp_path, '<CoordinateLimitForce name="lim"/>'))
     with pytest.raises(ModelError) as info:
         read_force_set(_force_set(tmp_path, EXPRESSION.format(name="k", expression="-q*theta", extra="")))
-    assert str(info.value).startswith("forces.xml: ExpressionBasedCoordinateForce 'k'")
+    assert str(info.value).startswith('forces.xml: <ExpressionBasedCoordinateForce name="k">: ')
     assert "unknown symbol 'theta'" in str(info.value)
     with pytest.raises(ModelError, match="force names defined more than once"):
         read_force_set(_force_set(tmp_path, 2 * EXPRESSION.format(name="k", expression="q", extra="")))

@@ -205,6 +205,8 @@ class ExpressionCoordinateForce(PassiveElement):
         return self._evaluate(q, qd)
 
     def generalized_force(self, q, qd):
+        """The passive-element contract (problems.musculoskeletal.passive): the force as a casadi
+        expression."""
         return self._evaluate(q, qd)
 
     def __repr__(self):

@@ -16,15 +16,16 @@ _ContactGeometrySet.xml and _ContactForceSet.xml added to subject_walk_scaled.os
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from problems.errors import ModelError
-from problems.musculoskeletal.expression_force import ExpressionCoordinateForce
 from problems.musculoskeletal.multibody import GROUND
 from problems.musculoskeletal.osim.contact import parse_contact_geometry, parse_smooth_contact
+from problems.musculoskeletal.osim.forces import parse_expression_force
 from problems.musculoskeletal.osim.xml_file import document_element
-from problems.musculoskeletal.osim.xml_reader import last_name, set_objects
+from problems.musculoskeletal.osim.xml_reader import set_objects
 
 MOCO_3D_SPHERE_LIFT = 0.02   # m, example3DWalking.cpp (Moco 4.5): location[1] += 0.02
 
@@ -59,19 +60,9 @@ def read_force_set(path) -> ForceSetFile:
         elif el.tag == "SmoothSphereHalfSpaceForce":
             result.contacts.append(parse_smooth_contact(rd, el))
         else:
-            result.expression_forces.append(_expression_force(rd, el))
+            result.expression_forces.append(parse_expression_force(rd, el))
     _check_unique(rd.source, "force", [f.name for f in result.expression_forces + result.contacts])
     return result
-
-
-def _expression_force(rd, el):
-    # OpenSim's default expression is "0.0" (ExpressionBasedCoordinateForce::constructProperties)
-    coordinate = last_name(rd.text(el, "coordinate"))
-    expression = rd.text(el, "expression", "0.0")
-    try:
-        return ExpressionCoordinateForce(el.get("name"), coordinate, expression)
-    except ModelError as err:
-        raise ModelError(f"{rd.source}: {err}") from None
 
 
 def read_contact_geometry_set(path, sphere_lift: float = 0.0) -> ContactGeometryFile:
@@ -106,7 +97,7 @@ def add_component_sets(osim, geometry_sets=(), force_sets=()):
                     raise ModelError(f"{geometry.source}: {kind} {item.name!r} is attached to "
                                      f"{item.body!r}, which is not a body of {osim.source}")
             existing.update(new)
-    expression_forces = []
+    expression_forces = list(osim.expression_forces)
     for forces in force_sets:
         _check_new(forces.source, "force", {c.name: c for c in forces.contacts},
                    {c.name: c for c in osim.contacts})
@@ -119,7 +110,8 @@ def add_component_sets(osim, geometry_sets=(), force_sets=()):
         osim.contacts.extend(forces.contacts)
         osim.ignored.extend(forces.ignored)
         expression_forces.extend(forces.expression_forces)
-    _check_unique("the force set files", "expression force", [f.name for f in expression_forces])
+    _check_unique(f"{Path(osim.source).name} and its force set files", "expression force",
+                  [f.name for f in expression_forces])
     return expression_forces
 
 

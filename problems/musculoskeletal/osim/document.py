@@ -46,6 +46,7 @@ class OsimModel:
     ignored: list              # human-readable notes on what was ignored and why
     couplers: list = field(default_factory=list)       # OsimCoupler
     wrap_objects: dict = field(default_factory=dict)   # body -> names of its wrap objects
+    expression_forces: list = field(default_factory=list)   # ExpressionCoordinateForce
 
 
 def parse_osim(path) -> OsimModel:
@@ -58,16 +59,16 @@ def parse_osim(path) -> OsimModel:
     couplers = parse_constraints(rd, model_el.find("ConstraintSet"), coordinates, ignored)
     for geom in set_objects(model_el.find("ContactGeometrySet")):
         parse_contact_geometry(rd, geom, spheres, half_spaces)
-    muscles, actuators, contacts, limit_forces = parse_forces(rd, model_el, spheres, half_spaces,
-                                                              ignored)
+    muscles, actuators, contacts, limit_forces, expression_forces = parse_forces(
+        rd, model_el, spheres, half_spaces, ignored)
     ignored += _ignored_elements(model_el)
     gravity = rd.vector(model_el, "gravity", 3, default=(0.0, -9.80665, 0.0))
     _check_joint_bodies(path.name, bodies, joints)
     _check_references(path.name, bodies, coordinates, muscles, actuators, spheres, half_spaces,
-                      contacts, limit_forces)
+                      contacts, limit_forces + expression_forces)
     return OsimModel(model_el.get("name", path.stem), str(path), gravity, bodies, joints, coordinates,
                      muscles, actuators, spheres, half_spaces, contacts, limit_forces, ignored,
-                     couplers, wrap_objects)
+                     couplers, wrap_objects, expression_forces)
 
 
 def _model_element(path):
@@ -159,7 +160,7 @@ def _check_references(source, bodies, coordinates, muscles, actuators, spheres, 
     for a in actuators:
         need("coordinate", a.coordinate, coordinates, f"actuator {a.name!r}")
     for f in limit_forces:
-        need("coordinate", f.coordinate, coordinates, f"CoordinateLimitForce {f.name!r}")
+        need("coordinate", f.coordinate, coordinates, f"coordinate force {f.name!r}")
     for s in list(spheres.values()) + list(half_spaces.values()):
         need("body", s.body, known, f"contact geometry {s.name!r}")
     for c in contacts:

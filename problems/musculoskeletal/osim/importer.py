@@ -84,8 +84,8 @@ def to_model(planar: PlanarModel) -> Model:
                for m, points in planar.muscles]
     contacts = [model_contact(c) for c in planar.contacts]
     return Model(_model_segments(planar), _model_joints(planar), muscles, contacts,
-                 gravity=planar.gravity, name=planar.name, actuators=model_actuators(planar.actuators),
-                 bodies=planar.bodies)
+                 planar.expression_forces, gravity=planar.gravity, name=planar.name,
+                 actuators=model_actuators(planar.actuators), bodies=planar.bodies)
 
 
 def _model_joints(planar: PlanarModel):
