@@ -8,12 +8,13 @@ import os
 # gain nothing from threads here and lose up to 2x wall time when the cores are busy.
 for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
-from .errors import AccuracyWarning, CollocationError, ProblemDefinitionError, SolveError
+from .errors import AccuracyWarning, CollocationError, ProblemDefinitionError, SolveError, SolveInterrupted
 from .problem import OCP
+from .progress import ConsoleProgress, Progress
 from .refinement import estimate_error
 from .solution import Solution
 from .solve import refine, solve, transcribe
 from .transcriptions import SCHEMES, get_transcription
 
 __all__ = ["OCP", "solve", "transcribe", "Solution", "CollocationError", "ProblemDefinitionError",
-           "SolveError", "AccuracyWarning", "SCHEMES", "get_transcription", "refine", "estimate_error"]
+           "SolveError", "SolveInterrupted", "AccuracyWarning", "Progress", "ConsoleProgress", "SCHEMES", "get_transcription", "refine", "estimate_error"]

@@ -18,6 +18,9 @@ Which type a bad input raises:
 - :class:`SolveError` -- the input was valid but the operation cannot be carried out: no C
   compiler for ``jit``, an operation that needs the problem on a solution loaded without it, a
   forward integration that fails. An Ipopt failure is none of these: it is a result.
+
+Not an error: :class:`SolveInterrupted` (a ``KeyboardInterrupt``), raised when Ctrl-C or the
+progress callable stops a solve; nothing it interrupted is a result.
 """
 
 
@@ -31,6 +34,20 @@ class ProblemDefinitionError(CollocationError, ValueError):
 
 class SolveError(CollocationError, RuntimeError):
     """The NLP could not be built or evaluated (not an Ipopt failure: that is a result)."""
+
+
+class SolveInterrupted(KeyboardInterrupt):
+    """A solve stopped by Ctrl-C (SIGINT) or by its progress callable raising KeyboardInterrupt.
+
+    ``stage``: the stage's name; ``iterations``: Ipopt's iterations done. Caught as a
+    KeyboardInterrupt (the scripts exit with status 130), never as a failed solve."""
+
+    def __init__(self, stage: str, iterations: int):
+        super().__init__(f"{stage}: interrupted after {iterations} Ipopt iterations")
+        self.stage, self.iterations = stage, iterations
+
+    def __reduce__(self):
+        return type(self), (self.stage, self.iterations)
 
 
 class AccuracyWarning(UserWarning):

@@ -8,10 +8,11 @@ import casadi as ca
 import numpy as np
 
 from .checks import choice, positive_int, positive_number
-from .errors import ProblemDefinitionError
+from .errors import ProblemDefinitionError, SolveInterrupted
 from .guess import check_guess, initial_guess
 from .nlp import NLP, build_nlp, check_mesh, pack
 from .problem import OCP
+from .progress import ConsoleProgress, Monitor, stop_on_interrupt
 from .refinement import (MAX_INTERVALS, MAX_PASSES, WARN_FACTOR, WARN_FLOOR, attach_estimate, refinement_loop,
                          warn_if_inaccurate)
 from .scaling import problem_scales
@@ -89,11 +90,24 @@ class _Settings:
     user_ipopt: dict
     jit: bool
     expand: bool
+    progress: object = None
+
+
+def _reporter(progress):
+    """The progress callable: None, a callable, or True for a :class:`ConsoleProgress`."""
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        return ConsoleProgress()
+    if not callable(progress):
+        raise ProblemDefinitionError(f"progress: expected a callable, True or None, got {progress!r}")
+    return progress
 
 
 def solve(ocp: OCP, scheme="hermite_simpson", intervals: int = 50, mesh=None, degree=None,
           guess=None, hessian="exact", tol=1e-6, max_iter=3000, ipopt_options=None,
-          verbose=False, jit=False, expand=False, scaling=None, refine=None) -> Solution:
+          verbose=False, jit=False, expand=False, scaling=None, refine=None, progress=None,
+          stage: str = "solve") -> Solution:
     """Solve ``ocp`` by direct collocation with Ipopt.
 
     scheme: 'trapezoidal', 'hermite_simpson', 'radau' (with ``degree``) or 'radau<k>',
@@ -106,20 +120,25 @@ def solve(ocp: OCP, scheme="hermite_simpson", intervals: int = 50, mesh=None, de
     scales derived from the bounds and the guess, :mod:`collocation.scaling`).
     refine: a tolerance; the mesh is refined (:func:`refine`) until the discretization-error
     estimate is below it. Every option and the guess are checked before the NLP is built.
+    progress: a callable given a :class:`collocation.progress.Progress` at every Ipopt iteration
+    and the verdict after the solve, or True for the console reporter
+    (:class:`~collocation.progress.ConsoleProgress`); ``stage`` names the solve in it.
 
     The Solution carries the discretization-error estimate (``error_estimate``,
     :func:`collocation.refinement.estimate_error`); an :class:`~collocation.errors.AccuracyWarning`
     says when a converged solve's estimate exceeds ``refine`` or, without refinement,
     max(``WARN_FACTOR`` tol, ``WARN_FLOOR``) = max(1e3 tol, 1e-2). An Ipopt failure is returned
-    as a Solution with ``success`` False, never raised.
+    as a Solution with ``success`` False, never raised. Ctrl-C during the solve raises
+    :class:`~collocation.errors.SolveInterrupted` (:mod:`collocation.progress`).
     """
     if refine is not None:
         return _refined(ocp, scheme, intervals, mesh, refine, MAX_PASSES, MAX_INTERVALS, degree=degree,
                         guess=guess, hessian=hessian, ipopt_tol=tol, max_iter=max_iter, ipopt_options=ipopt_options,
-                        verbose=verbose, jit=jit, expand=expand, scaling=scaling)[0]
+                        verbose=verbose, jit=jit, expand=expand, scaling=scaling, progress=progress,
+                        stage=stage)[0]
     transcription, mesh, settings = _checked(ocp, scheme, intervals, mesh, degree, hessian, tol, max_iter,
-                                             ipopt_options, verbose, jit, expand, scaling)
-    sol = _solve_mesh(ocp, transcription, mesh, guess, settings)
+                                             ipopt_options, verbose, jit, expand, scaling, progress)
+    sol = _solve_mesh(ocp, transcription, mesh, guess, settings, str(stage))
     threshold = max(WARN_FACTOR * float(tol), WARN_FLOOR)
     warn_if_inaccurate(sol, threshold, "max(1e3 tol, 1e-2)",
                        f"refine the mesh (more intervals, or solve(..., refine={threshold:.2g}))")
@@ -127,7 +146,7 @@ def solve(ocp: OCP, scheme="hermite_simpson", intervals: int = 50, mesh=None, de
 
 
 def _checked(ocp, scheme, intervals, mesh, degree, hessian, tol, max_iter, ipopt_options, verbose, jit,
-             expand, scaling):
+             expand, scaling, progress):
     """(transcription, mesh, settings): every option checked (ProblemDefinitionError otherwise)."""
     if not isinstance(ocp, OCP):
         raise ProblemDefinitionError(f"ocp: expected an OCP, got {type(ocp).__name__}")
@@ -137,10 +156,10 @@ def _checked(ocp, scheme, intervals, mesh, degree, hessian, tol, max_iter, ipopt
     problem_scales(ocp, scaling)
     ocp.derivative_expression()                          # missing or unbalanced dynamics
     return transcription, mesh, _Settings(hessian, opts, scaling, dict(ipopt_options or {}), bool(jit),
-                                          bool(expand))
+                                          bool(expand), _reporter(progress))
 
 
-def _solve_mesh(ocp: OCP, transcription, mesh, guess, settings: _Settings) -> Solution:
+def _solve_mesh(ocp: OCP, transcription, mesh, guess, settings: _Settings, stage: str) -> Solution:
     """One NLP on ``mesh``, solved; the options are already checked."""
     start = time.perf_counter()
     scales = problem_scales(ocp, settings.scaling)
@@ -154,23 +173,44 @@ def _solve_mesh(ocp: OCP, transcription, mesh, guess, settings: _Settings) -> So
         gradient = np.array(nlp.derivatives["grad_f"](w0, [])[1]).ravel()
         opts["ipopt"]["obj_scaling_factor"] = 1.0 / max(float(np.max(np.abs(gradient), initial=0.0)), 1e-12)
     opts.update(nlp.derivatives)
-    solver = ca.nlpsol("collocation", "ipopt", nlp.problem, {**opts, "expand": settings.expand})
+    monitor = Monitor(stage, settings.progress, opts["ipopt"]["tol"], start)
+    solver = ca.nlpsol("collocation", "ipopt", nlp.problem,
+                       {**opts, "expand": settings.expand, "iteration_callback": monitor})
+    monitor.solver = solver
     build_s = time.perf_counter() - start
-    try:
-        result = solver(x0=w0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
-        w, stats, error = np.array(result["x"]).ravel(), solver.stats(), None
-    except RuntimeError as err:           # evaluation errors inside Ipopt: report, don't crash
-        w, stats = w0, solver.stats()
-        error = f"{str(err).splitlines()[-1]} (the trajectories are the initial guess)"
+    with stop_on_interrupt(monitor):
+        try:
+            result = solver(x0=w0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+            w, stats, error = np.array(result["x"]).ravel(), solver.stats(), None
+        except RuntimeError as err:           # evaluation errors inside Ipopt: report, don't crash
+            w, stats = w0, solver.stats()
+            error = f"{str(err).splitlines()[-1]} (the trajectories are the initial guess)"
+    _raise_if_stopped(monitor, stats)
     sol = _solution(nlp, w, stats, error, build_s, time.perf_counter() - start)
     attach_estimate(sol)
+    if settings.progress is not None:
+        settings.progress(monitor.event(start + sol.wall_s, sol.status, sol.success, sol.iterations,
+                                        sol.objective))
     return sol
+
+
+def _raise_if_stopped(monitor: Monitor, stats: dict) -> None:
+    """SolveInterrupted after Ctrl-C (or a KeyboardInterrupt of the progress callable), the
+    callable's own exception otherwise; the reporter first gets an ``Interrupted`` verdict."""
+    error = monitor.error
+    if error is not None and not isinstance(error, KeyboardInterrupt):
+        raise error
+    if monitor.interrupted or error is not None:
+        iterations = int(stats.get("iter_count", 0))
+        if monitor.progress is not None and error is None:
+            monitor.progress(monitor.event(time.perf_counter(), "Interrupted", False, iterations))
+        raise SolveInterrupted(monitor.stage, iterations) from None
 
 
 def refine(ocp: OCP, scheme="hermite_simpson", intervals: int = 10, mesh=None, tol: float = 1e-4,
            max_passes: int = MAX_PASSES, max_intervals: int = MAX_INTERVALS, degree=None, guess=None,
            hessian="exact", ipopt_tol=1e-6, max_iter=3000, ipopt_options=None, verbose=False, jit=False, expand=False,
-           scaling=None):
+           scaling=None, progress=None, stage: str = "solve"):
     """Solve ``ocp`` on successively refined meshes until every interval's error estimate <= ``tol``.
 
     Starts from ``mesh`` (normalized breakpoints) or a uniform mesh of ``intervals``; each pass
@@ -179,7 +219,7 @@ def refine(ocp: OCP, scheme="hermite_simpson", intervals: int = 10, mesh=None, t
     Stops when the estimate meets ``tol`` on a successful solve, after ``max_passes`` solves,
     when the next mesh would exceed ``max_intervals``, or when the estimate stops decreasing
     (an oscillation, e.g. on a singular arc: ``info['mesh_message']`` says so). The other
-    options are those of :func:`solve`.
+    options are those of :func:`solve` (each pass reports progress as ``"<stage>, <n> intervals"``).
 
     Returns ``(solution, history)``: the last Solution (its ``info`` gains ``mesh_error``,
     ``mesh_tolerance``, ``mesh_converged`` and ``mesh_message``) and a DataFrame with one row per
@@ -188,18 +228,19 @@ def refine(ocp: OCP, scheme="hermite_simpson", intervals: int = 10, mesh=None, t
     """
     return _refined(ocp, scheme, intervals, mesh, tol, max_passes, max_intervals, degree=degree, guess=guess,
                     hessian=hessian, ipopt_tol=ipopt_tol, max_iter=max_iter, ipopt_options=ipopt_options,
-                    verbose=verbose, jit=jit, expand=expand, scaling=scaling)
+                    verbose=verbose, jit=jit, expand=expand, scaling=scaling, progress=progress, stage=stage)
 
 
 def _refined(ocp, scheme, intervals, mesh, tol, max_passes, max_intervals, *, degree, guess, hessian,
-             ipopt_tol, max_iter, ipopt_options, verbose, jit, expand, scaling):
+             ipopt_tol, max_iter, ipopt_options, verbose, jit, expand, scaling, progress, stage):
     positive_number(tol, "refine tol")
     positive_int(max_passes, "max_passes")
     positive_int(max_intervals, "max_intervals")
     transcription, mesh, settings = _checked(ocp, scheme, intervals, mesh, degree, hessian, ipopt_tol,
-                                             max_iter, ipopt_options, verbose, jit, expand, scaling)
+                                             max_iter, ipopt_options, verbose, jit, expand, scaling, progress)
     check_guess(ocp, guess)
-    sol, history = refinement_loop(lambda m, g: _solve_mesh(ocp, transcription, m, g, settings), mesh,
+    sol, history = refinement_loop(lambda m, g: _solve_mesh(ocp, transcription, m, g, settings,
+                                                            f"{stage}, {len(m) - 1} intervals"), mesh,
                                    guess, tol, transcription.state_degree, max_passes, max_intervals)
     warn_if_inaccurate(sol, tol, "the refinement tolerance", sol.info["mesh_message"])
     return sol, history
