@@ -10,8 +10,9 @@ minimises muscle effort per distance, with a penalty on vertical GRF above 1.2 b
 (foot-ground impact); the stride time is free. The embedded trial only seeds the
 initial guess: its inverse dynamics, solved first at the trial's own speed (0.99 m/s) on half the
 mesh, then continued to the requested speed. Writes tables (CSV), OpenSim .sto files, PNG plots,
-gait_cycle.csv and DIR/summary.json. Exit status: 0 converged, 1 Ipopt did not converge (files
-are still written, with "success": false), 2 bad input.
+gait_cycle.csv and DIR/summary.json; a live line per solve on stderr (--quiet: none). Exit
+status: 0 converged, 1 Ipopt did not converge (files are still written, with "success": false),
+2 bad input, 130 interrupted (Ctrl-C: nothing written).
 """
 import argparse
 import sys
@@ -54,6 +55,7 @@ def parse_arguments(argv=None):
     parser.add_argument("--max-iter", type=cli.positive_int, default=1500,
                         help="Ipopt iteration limit per solve (default 1500)")
     parser.add_argument("--verbose", action="store_true", help="show Ipopt's iterations")
+    cli.add_quiet(parser)
     parser.add_argument("--out", required=True, help="output directory")
     return parser.parse_args(argv)
 
@@ -75,7 +77,8 @@ def main(argv=None) -> int:
                                   max_iter=args.max_iter)
     settings.validate()
     guess = load_solution(args.guess) if args.guess else "inverse_dynamics"
-    result = predict(None, args.alter, settings, guess, verbose=args.verbose)
+    result = predict(None, args.alter, settings, guess, verbose=args.verbose,
+                     progress=cli.progress(args))
     summary = write_prediction(result, args.out)
     out.finish()
     report(summary)

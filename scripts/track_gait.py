@@ -5,8 +5,9 @@
     python scripts/track_gait.py --data my_cycle.csv --intervals 50 --scheme radau3 --out DIR
     python scripts/track_gait.py --torque-driven --out DIR
 
-Writes tables (CSV), OpenSim .sto files, PNG plots and DIR/summary.json. Exit status: 0 converged,
-1 Ipopt did not converge (files are still written, with "success": false), 2 bad input.
+Writes tables (CSV), OpenSim .sto files, PNG plots and DIR/summary.json; a live line per solve
+on stderr (--quiet: none). Exit status: 0 converged, 1 Ipopt did not converge (files are still
+written, with "success": false), 2 bad input, 130 interrupted (Ctrl-C: nothing written).
 """
 import argparse
 import sys
@@ -32,6 +33,7 @@ def parse_arguments(argv=None):
     parser.add_argument("--tol", type=cli.positive_float, default=1e-4, help="Ipopt tolerance (default 1e-4)")
     parser.add_argument("--max-iter", type=cli.positive_int, default=1000, help="Ipopt iteration limit (default 1000)")
     parser.add_argument("--verbose", action="store_true", help="show Ipopt's iterations")
+    cli.add_quiet(parser)
     parser.add_argument("--out", required=True, help="output directory")
     return parser.parse_args(argv)
 
@@ -47,7 +49,7 @@ def main(argv=None) -> int:
     result = track_gait(args.data, actuation=actuation, symmetric=not args.full_cycle,
                         intervals=args.intervals, scheme=args.scheme, guess=args.guess,
                         tol=args.tol, hessian=args.hessian, max_iter=args.max_iter,
-                        verbose=args.verbose)
+                        verbose=args.verbose, progress=cli.progress(args))
     summary = write_tracking(result, args.out)
     out.finish()
     angles = ", ".join(f"{k} {v:.1f}" for k, v in summary["rms_angle_deg"].items())

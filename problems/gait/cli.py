@@ -3,7 +3,12 @@ clean-up of an earlier run's files, and the record of the machine a benchmark ra
 
 Exit statuses (every script): 0 done (every solve converged), 1 Ipopt did not converge (the
 results are written, with ``"success": false``), 2 bad input (a message naming the file, column
-or parameter and what was expected; nothing is solved, nothing is written), 130 interrupted.
+or parameter and what was expected; nothing is solved, nothing is written), 130 interrupted
+(Ctrl-C: the running solve stops at its next Ipopt iteration, nothing of it is written and
+nothing is recorded as finished; a second Ctrl-C is ignored while the program exits).
+
+Progress: a solving program prints one line per solve (stage) on stderr, redrawn in place on a
+terminal, with the final verdict (:class:`collocation.ConsoleProgress`); ``--quiet`` drops it.
 
 ``--out`` is checked before any work: an existing file, a directory that cannot be written in,
 or a path under a file is bad input. A reused output directory: the files this program wrote
@@ -21,11 +26,14 @@ import json
 import math
 import os
 import platform
+import signal
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
-from collocation.errors import CollocationError
+from collocation.errors import CollocationError, SolveInterrupted
+from collocation.progress import ConsoleProgress
 from collocation.files import write_atomic
 from problems.errors import DataError
 
@@ -36,7 +44,8 @@ MIN_CYCLE_POINTS = 11    # rows of a gait-cycle table: enough to resolve a cycle
 
 def command(main):
     """Decorate a script's ``main(argv) -> exit status``: the toolbox's errors (bad input) become
-    exit 2 with their message, Ctrl-C exit 130, neither with a traceback."""
+    exit 2 with their message, Ctrl-C exit 130, neither with a traceback; after the first Ctrl-C
+    further ones are ignored (the clean-up and the exit are not interrupted)."""
     @functools.wraps(main)
     def wrapped(argv=None) -> int:
         try:
@@ -44,10 +53,29 @@ def command(main):
         except CollocationError as error:
             print(f"error: {error}", file=sys.stderr)
             return BAD_INPUT
-        except KeyboardInterrupt:
-            print("interrupted", file=sys.stderr)
+        except KeyboardInterrupt as interrupt:
+            _ignore_interrupts()
+            solve = f": {interrupt}; nothing of it was written" if isinstance(interrupt, SolveInterrupted) else ""
+            print(f"interrupted{solve}", file=sys.stderr)
             return INTERRUPTED
     return wrapped
+
+
+def _ignore_interrupts() -> None:
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def add_quiet(parser: argparse.ArgumentParser) -> None:
+    """``--quiet``: no progress lines."""
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress lines (default: one line per solve on stderr, live on a terminal)")
+
+
+def progress(args):
+    """The progress reporter of a script's solves: none with --quiet or --verbose (Ipopt's own
+    table), else the console reporter on stderr."""
+    return None if args.quiet or getattr(args, "verbose", False) else ConsoleProgress()
 
 
 def _number(text: str, convert, valid, expected: str):

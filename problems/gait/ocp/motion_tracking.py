@@ -149,7 +149,7 @@ def tracked_states_guess(gp: GaitOCP, reference: TrackingReference, activation: 
 def track_motion(model, reference: TrackingReference, setup: MotionTrackingSetup = MotionTrackingSetup(),
                  *, scheme: str = "radau3", intervals: int = 50, guess=None, tol: float = 1e-2,
                  constraint_tol: float = 1e-4, max_iter: int = 3000, verbose: bool = False,
-                 ipopt_options: dict | None = None, jit: bool = False) -> TrackingResult:
+                 ipopt_options: dict | None = None, jit: bool = False, progress=None) -> TrackingResult:
     """Build and solve a motion-tracking problem (Moco's example tolerances by default: 1e-2 and
     a constraint tolerance of 1e-4); `guess`: None for :func:`tracked_states_guess`, or anything
     ``collocation.solve`` accepts."""
@@ -158,6 +158,7 @@ def track_motion(model, reference: TrackingReference, setup: MotionTrackingSetup
     guess = tracked_states_guess(gp, reference) if guess is None else guess
     solution = solve(gp.ocp, scheme=scheme, intervals=intervals, guess=guess, tol=tol,
                      max_iter=max_iter, verbose=verbose, jit=jit,
-                     ipopt_options={"constr_viol_tol": constraint_tol, **(ipopt_options or {})})
+                     ipopt_options={"constr_viol_tol": constraint_tol, **(ipopt_options or {})},
+                     progress=progress, stage="motion tracking")
     tracked = [s for s in reference.signals if s.startswith("q_") and s[2:] in gp.coordinates]
     return TrackingResult(problem=TrackingProblem(gp, reference, tracked), solution=solution, guess=label)

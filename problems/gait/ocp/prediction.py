@@ -226,8 +226,8 @@ def solution_guess(problem: PredictionProblem, previous: Solution) -> dict:
 
 
 def predict(model=None, alterations=(), settings: PredictionSettings = PredictionSettings(),
-            guess="inverse_dynamics", verbose: bool = False, ipopt_options: dict | None = None
-            ) -> PredictionResult:
+            guess="inverse_dynamics", verbose: bool = False, ipopt_options: dict | None = None,
+            progress=None) -> PredictionResult:
     """Predict the gait of `model` (default: the embedded subject's) after `alterations`.
 
     alterations: Alteration objects or spec strings (``"weaken:soleus=0.5"``).
@@ -239,7 +239,9 @@ def predict(model=None, alterations=(), settings: PredictionSettings = Predictio
     requested speed and mesh from that solution; without it the 1.3 m/s baseline lands in an 8 %
     costlier local optimum. ``result.stage`` is that first solve. If it fails, the requested
     speed is solved from the inverse dynamics directly.
-    Bad input raises before any solve; an unconverged solve is returned with success False.
+    progress: ``collocation.solve``'s (a callable or True), each solve a stage named by its speed
+    (:func:`stage_name`). Bad input raises before any solve; an unconverged solve is returned
+    with success False; Ctrl-C raises ``collocation.SolveInterrupted`` (no later stage runs).
     """
     settings.validate()
     alterations = [parse_alteration(a) if isinstance(a, str) else a for a in alterations]
@@ -252,7 +254,7 @@ def predict(model=None, alterations=(), settings: PredictionSettings = Predictio
         if guess != "inverse_dynamics":
             raise ProblemDefinitionError(f"guess: expected 'inverse_dynamics', a Solution or a "
                                          f"DataFrame, got {guess!r}")
-        stage = _trial_speed_stage(model, alterations, settings, verbose, ipopt_options)
+        stage = _trial_speed_stage(model, alterations, settings, verbose, ipopt_options, progress)
         if stage is not None and stage.solution.success:
             guess = solution_guess(problem, stage.solution)
             label = (f"inverse_dynamics at the trial's {stage.problem.speed:g} m/s, then continuation")
@@ -264,12 +266,19 @@ def predict(model=None, alterations=(), settings: PredictionSettings = Predictio
                      guess=guess, hessian=settings.hessian, tol=settings.tol,
                      max_iter=settings.max_iter, verbose=verbose,
                      ipopt_options={"obj_scaling_factor": settings.objective_scaling,
-                                    **(ipopt_options or {})})
+                                    **(ipopt_options or {})},
+                     progress=progress, stage=stage_name(settings))
     return PredictionResult(problem=problem, solution=solution, alterations=alterations,
                             guess=label, stage=stage)
 
 
-def _trial_speed_stage(model, alterations, settings, verbose, ipopt_options):
+def stage_name(settings: PredictionSettings) -> str:
+    """The progress label of a prediction's solve: its speed and mesh."""
+    speed = "free speed" if settings.speed is None else f"{settings.speed:g} m/s"
+    return f"prediction at {speed}, {settings.intervals} intervals"
+
+
+def _trial_speed_stage(model, alterations, settings, verbose, ipopt_options, progress):
     """The prediction at the embedded trial's speed on a coarse mesh, from its inverse dynamics,
     when the prescribed speed is farther than SPEED_STAGE_TOLERANCE from it; else None."""
     trial_speed = float(np.clip(embedded_reference().speed, *WALKING_SPEEDS))
@@ -277,15 +286,16 @@ def _trial_speed_stage(model, alterations, settings, verbose, ipopt_options):
         return None
     coarse = max(settings.intervals // 2, min(settings.intervals, STAGE_MIN_INTERVALS))
     return predict(model, alterations, replace(settings, speed=trial_speed, intervals=coarse),
-                   "inverse_dynamics", verbose, ipopt_options)
+                   "inverse_dynamics", verbose, ipopt_options, progress)
 
 
 def speed_continuation(speeds, model=None, alterations=(), settings=PredictionSettings(),
-                       guess="inverse_dynamics", verbose: bool = False) -> list:
+                       guess="inverse_dynamics", verbose: bool = False, progress=None) -> list:
     """Predictions at successive speeds, each warm-started from the previous converged one."""
     results = []
     for speed in speeds:
-        result = predict(model, alterations, replace(settings, speed=float(speed)), guess, verbose)
+        result = predict(model, alterations, replace(settings, speed=float(speed)), guess, verbose,
+                         progress=progress)
         results.append(result)
         if result.solution.success:
             guess = result.solution

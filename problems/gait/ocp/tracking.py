@@ -120,7 +120,7 @@ def track_gait(data=None, model=None, *, actuation: str = "compliant", symmetric
                weights: TrackingWeights | None = None, sd: dict | None = None,
                guess="inverse_dynamics", tol: float = 1e-4, hessian: str = "exact",
                max_iter: int = 1000, verbose: bool = False, ipopt_options: dict | None = None,
-               **ocp_options) -> TrackingResult:
+               progress=None, **ocp_options) -> TrackingResult:
     """Build and solve a tracking problem.
 
     data: gait-cycle table path, :class:`GaitTable` or :class:`TrackingReference`; None = the
@@ -131,6 +131,7 @@ def track_gait(data=None, model=None, *, actuation: str = "compliant", symmetric
         anything ``collocation.solve`` accepts (a Solution, a DataFrame).
     tol, hessian ("exact" | "limited-memory"), max_iter, ipopt_options: passed to Ipopt
         (ipopt_options update ``IPOPT_OPTIONS[actuation]``).
+    progress: ``collocation.solve``'s (a callable or True), the stage named "tracking".
     An unconverged solve is returned with ``solution.success`` False, never raised.
     """
     get_transcription(scheme)                   # an unknown scheme fails before any work
@@ -146,7 +147,8 @@ def track_gait(data=None, model=None, *, actuation: str = "compliant", symmetric
         guess = warm_start.standing_guess(problem.gait, reference.duration, speed=_speed(reference, problem.gait.travel))
     solution = solve(problem.gait.ocp, scheme=scheme, intervals=intervals, guess=guess,
                      hessian=hessian, tol=tol, max_iter=max_iter, verbose=verbose,
-                     ipopt_options={**_preset_options(actuation), **(ipopt_options or {})})
+                     ipopt_options={**_preset_options(actuation), **(ipopt_options or {})},
+                     progress=progress, stage="tracking")
     return TrackingResult(problem=problem, solution=solution, guess=label)
 
 

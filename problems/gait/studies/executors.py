@@ -1,5 +1,9 @@
 """Where the cases of a study run: in this process, in local processes, or on a Dask cluster,
-behind one ``submit(fn, *args) -> Future`` interface."""
+behind one ``submit(fn, *args) -> Future`` interface.
+
+Ctrl-C: local workers ignore SIGINT (a terminal sends it to all of them); the study process's
+KeyboardInterrupt ends them at once when it leaves the executor, so an interrupted case is never
+recorded (its temporary directory is removed by the next run)."""
 from __future__ import annotations
 
 import ctypes
@@ -9,6 +13,8 @@ import sys
 import threading
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
+
+from problems.gait.studies.progress import set_sink
 
 PR_SET_PDEATHSIG = 1          # <linux/prctl.h>
 PARENT_POLL_S = 1.0
@@ -32,6 +38,27 @@ def exit_with_parent(parent: int) -> None:
         os._exit(1)
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+def _start_worker(parent: int, events) -> None:
+    """Initializer of a local worker: ends with `parent`, leaves Ctrl-C to it, sends its progress
+    events to the `events` queue (None: none)."""
+    exit_with_parent(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    set_sink(events.put if events is not None else None)
+
+
+class _LocalProcesses(ProcessPoolExecutor):
+    """Local worker processes; left on an exception (Ctrl-C), the running workers are ended
+    instead of awaited (their solves can take minutes)."""
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            for process in list((self._processes or {}).values()):   # no public API before 3.14
+                process.terminate()
+            self.shutdown(wait=True, cancel_futures=True)
+            return False
+        return super().__exit__(exc_type, exc, tb)
 
 
 class _SerialExecutor:
@@ -72,11 +99,12 @@ class _DaskExecutor:
         return self.executor.submit(fn, *args)
 
 
-def executor(workers: int, scheduler: str | None):
-    """Serial (1 worker), local processes, or Dask (``scheduler`` "dask" or an address)."""
+def executor(workers: int, scheduler: str | None, events=None):
+    """Serial (1 worker), local processes, or Dask (``scheduler`` "dask" or an address).
+    events: a multiprocessing queue for the local workers' progress events (Dask: none)."""
     if scheduler:
         return _DaskExecutor(workers, None if scheduler == "dask" else scheduler)
     if workers > 1:
-        return ProcessPoolExecutor(max_workers=workers, initializer=exit_with_parent,
-                                   initargs=(os.getpid(),))
+        return _LocalProcesses(max_workers=workers, initializer=_start_worker,
+                               initargs=(os.getpid(), events))
     return _SerialExecutor()

@@ -1,15 +1,20 @@
 """Running a study: each case solved (in parallel where the chains allow), checkpointed atomically
-in ``DIR/cases/<name>/``, resumable, warm-started from its nearest successful ancestor."""
+in ``DIR/cases/<name>/``, resumable, warm-started from its nearest successful ancestor.
+
+Ctrl-C (``KeyboardInterrupt``, ``collocation.SolveInterrupted``) stops the run: the running
+cases are abandoned unrecorded (``--resume`` solves them), the finished ones stay checkpointed,
+and neither the final summary nor the plots are written."""
 from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import os
 import shutil
 import tempfile
 import traceback
 import warnings
-from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import asdict
 from pathlib import Path
 
@@ -24,9 +29,11 @@ from problems.gait.results.metrics import prediction_metrics
 from problems.gait.studies.config import Case, Study, case_directory, settings_of
 from problems.gait.studies.executors import executor
 from problems.gait.studies.lock import study_lock
+from problems.gait.studies.progress import StudyProgress, case_reporter, set_sink
 from problems.gait.studies.report import plot_study, write_summary
 
 RESULT_FILE = "result.json"
+POLL_S = 0.2               # how often the workers' progress events are shown while waiting
 
 
 class CheckpointWarning(UserWarning):
@@ -70,7 +77,8 @@ def run_case(solver, case: dict, settings: dict, warm_dir, out_dir) -> dict:
     """Solve one case in a temporary directory, then rename it into ``cases/<name>`` (atomic).
 
     ``solver(case, settings, warm_dir, directory) -> dict`` with at least ``success`` and
-    ``status``; an exception is recorded as a failed case with its message.
+    ``status``; an exception is recorded as a failed case with its message, a KeyboardInterrupt
+    (Ctrl-C) records nothing.
     """
     final = case_directory(out_dir, case["name"])
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -78,6 +86,9 @@ def run_case(solver, case: dict, settings: dict, warm_dir, out_dir) -> dict:
     os.chmod(work, 0o777 & ~current_umask())       # mkdtemp creates 0700
     try:
         outcome = dict(solver(case, settings, warm_dir, str(work)))
+    except KeyboardInterrupt:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
     except Exception as error:  # a failed case is a result, never a crash of the study
         outcome = {"success": False, "status": f"error: {type(error).__name__}: {error}",
                    "traceback": traceback.format_exc(limit=5)}
@@ -100,7 +111,8 @@ def solve_study_case(case: dict, settings: dict, warm_dir, directory) -> dict:
     """The default solver of :func:`run_study`: predict one case, warm-started from the
     neighbour's saved solution, write its outputs (no plots) into `directory`."""
     guess = load_solution(Path(warm_dir) / "solution", "warm start") if warm_dir else "inverse_dynamics"
-    result = predict(None, list(case["alterations"]), settings_from_dict(settings), guess)
+    result = predict(None, list(case["alterations"]), settings_from_dict(settings), guess,
+                     progress=case_reporter(case["name"]))
     write_prediction(result, directory, plots=False)
     return prediction_metrics(result)
 
@@ -113,53 +125,71 @@ def run_study(study: Study, out_dir, *, resume: bool = False, solver=None, progr
     scheduler: None (local processes), "dask" (a LocalCluster of `workers` processes) or a
     Dask scheduler address. solver: default :func:`solve_study_case`. The study directory is
     locked for the run (:mod:`.lock`): a second run on it raises DataError before touching it.
+    progress: the bar (one step per case) with the running stages (:mod:`.progress`; not from
+    Dask workers). Ctrl-C raises KeyboardInterrupt with nothing of the running cases recorded.
     """
     out_dir = Path(out_dir)
+    workers = workers or study.workers
+    scheduler = scheduler if scheduler is not None else study.scheduler
     with study_lock(out_dir):
         done = _existing_results(study, out_dir, resume)
         _write_study_file(study, out_dir)
+        events = multiprocessing.Queue() if progress and workers > 1 and not scheduler else None
         bar = tqdm(total=len(study.cases), initial=len(done), desc="study", unit="case",
                    disable=not progress)
-        with executor(workers or study.workers,
-                      scheduler if scheduler is not None else study.scheduler) as pool:
-            _run_cases(study, out_dir, done, solver or solve_study_case, pool, bar)
-        bar.close()
+        reporter = StudyProgress(bar, events) if progress else None
+        set_sink(reporter if workers == 1 and not scheduler else None)
+        try:
+            with executor(workers, scheduler, events) as pool:
+                _run_cases(study, out_dir, done, solver or solve_study_case, pool, bar, reporter)
+        finally:
+            set_sink(None)
+            bar.close()
+            if events is not None:
+                events.cancel_join_thread()
+                events.close()
         summary = write_summary(study, out_dir, done)
         plot_study(study, out_dir, done, summary)
     return summary
 
 
-def _run_cases(study: Study, out_dir: Path, done: dict, solver, pool, bar) -> None:
-    """Submit every case whose warm start is done, collect results as they finish (``done``)."""
+def _run_cases(study: Study, out_dir: Path, done: dict, solver, pool, bar, reporter) -> None:
+    """Submit every case whose warm start is done, collect results as they finish (``done``;
+    in this process each case as soon as it is solved, so the bar moves per case)."""
     pending = [c for c in study.cases if c.name not in done]
     running = {}
 
+    def finish(name, future):
+        try:
+            done[name] = future.result()
+        except Exception as error:   # the worker process itself died
+            done[name] = _record_lost_worker(study, out_dir, study.case(name), error)
+        bar.update(1)
+        write_summary(study, out_dir, done)
+
     def submit_ready():
-        for case in list(pending):
-            if case.after is None or case.after in done:
+        while ready := [c for c in pending if c.after is None or c.after in done]:
+            for case in ready:
                 pending.remove(case)
                 warm = _warm_directory(study, out_dir, done, case)
                 try:
                     future = pool.submit(run_case, solver, asdict(case), settings_of(study, case),
                                          warm, str(out_dir))
                 except Exception as error:   # a broken process pool after a lost worker
-                    done[case.name] = _record_lost_worker(study, out_dir, case, error)
-                    bar.update(1)
-                    continue
-                running[future] = case.name
+                    future = Future()
+                    future.set_exception(error)
+                if future.done():
+                    finish(case.name, future)
+                else:
+                    running[future] = case.name
 
     submit_ready()
     while running:
-        finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+        finished, _ = wait(list(running), timeout=POLL_S, return_when=FIRST_COMPLETED)
+        if reporter is not None:
+            reporter.drain()
         for future in finished:
-            name = running.pop(future)
-            try:
-                done[name] = future.result()
-            except Exception as error:   # the worker process itself died
-                done[name] = _record_lost_worker(study, out_dir, study.case(name), error)
-            bar.update(1)
-            bar.set_postfix_str(f"{name}: {'ok' if done[name]['success'] else 'FAILED'}")
-            write_summary(study, out_dir, done)
+            finish(running.pop(future), future)
         submit_ready()
 
 
