@@ -8,7 +8,8 @@
 Each --alter (one or more specs) is one case, solved from the baseline's solution; a config file
 adds sweeps solved by continuation (each step warm-starts from the previous one). Finished cases
 are checkpointed in DIR/cases/<name>/; DIR/summary.csv has one row per case and DIR/plots/ the
-comparisons with the baseline. Exit status: 0 every case converged, 1 some case failed, 2 bad input.
+comparisons with the baseline. Exit status: 0 every case converged, 1 some case failed, 2 bad input,
+130 interrupted (Ctrl-C: the running cases are not recorded; --resume solves them).
 """
 import argparse
 import sys
@@ -33,7 +34,9 @@ def parse_arguments(argv=None):
     parser.add_argument("--scheduler", help="'dask' for a local Dask cluster, or a Dask scheduler "
                                             "address (tcp://host:8786)")
     parser.add_argument("--resume", action="store_true", help="continue an interrupted study in --out")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
+                        help="no progress bar (default: one step per case, the running solves' "
+                             "iterations after it, a line per finished solve)")
     parser.add_argument("--out", required=True, help="output directory")
     return parser.parse_args(argv)
 
@@ -52,7 +55,7 @@ def main(argv=None) -> int:
         study = studies.study_from_alterations(args.alter, overrides)
     studies.validate_study(study, default_model())
     summary = studies.run_study(study, args.out, resume=args.resume, workers=args.workers,
-                                scheduler=args.scheduler, progress=not args.no_progress)
+                                scheduler=args.scheduler, progress=not args.quiet)
     columns = ["case", "success", "status", "speed_m_per_s", "stride_length_m", "stance_fraction",
                "peak_ankle_plantarflexion_moment_Nm_per_kg", "metabolic_cost_J_per_kg_m"]
     print(summary[columns].to_string(index=False))
