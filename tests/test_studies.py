@@ -216,7 +216,7 @@ CHILD = '''
 import sys, time
 from pathlib import Path
 import numpy as np, pandas as pd
-from problems.gait import studies
+from problems.gait import cli, studies
 
 def slow_solver(case, settings, warm_dir, directory):
     with open(Path(directory).parents[1] / "calls.log", "a") as handle:
@@ -227,10 +227,16 @@ def slow_solver(case, settings, warm_dir, directory):
         Path(directory) / studies.CYCLE_TABLE, index=False)
     return {"success": True, "status": "Solve_Succeeded"}
 
-if __name__ == "__main__":
+@cli.command
+def main(argv):
     study = studies.study_from_alterations([["weaken:soleus=0.9"], ["weaken:soleus=0.8"]])
-    studies.run_study(study, sys.argv[1], solver=slow_solver, progress=False, workers=2,
-                      scheduler=None if sys.argv[2] == "local" else "dask")
+    studies.run_study(study, argv[0], solver=slow_solver, progress=False,
+                      workers=1 if argv[1] == "serial" else 2,
+                      scheduler="dask" if argv[1] == "dask" else None)
+    return cli.CONVERGED
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
 '''
 
 
@@ -248,7 +254,7 @@ def start_child_study(tmp_path, out, scheduler):
     script.write_text(CHILD)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1]), str(tmp_path)])}
     return subprocess.Popen([sys.executable, str(script), str(out), scheduler], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
 
 
 def wait_for(condition, timeout, what):
@@ -292,6 +298,64 @@ def test_killed_study_leaves_no_workers_and_resumes_without_recomputing(tmp_path
     assert summary["success"].all()
     assert sorted(calls(out)[3:]) == ["weaken_soleus_0.8", "weaken_soleus_0.9"]   # baseline kept
     assert not list((out / "cases").glob(".*")), "temporary directories of the killed run kept"
+
+
+@pytest.mark.parametrize("workers", ["serial", "local"])
+def test_ctrl_c_stops_the_study_records_nothing_running_and_resume_solves_it(tmp_path, workers, no_plots):
+    """SIGINT to the study's process group (a terminal's Ctrl-C, twice) while cases solve: exit
+    130 without a traceback, the workers end, the running cases are not recorded (neither done
+    nor failed) and resume solves exactly them."""
+    import os
+    import signal
+    import psutil
+    out = tmp_path / "out"
+    child = start_child_study(tmp_path, out, workers)
+    running = 2 if workers == "local" else 1
+    try:
+        wait_for(lambda: len(calls(out)) == 1 + running or child.poll() is not None, 60, "the cases to start")
+        assert child.poll() is None, child.stderr.read().decode()
+        workers = psutil.Process(child.pid).children(recursive=True)
+        os.killpg(child.pid, signal.SIGINT)
+        os.killpg(child.pid, signal.SIGINT)
+        assert child.wait(20) == 130
+        stderr = child.stderr.read().decode()
+        wait_for(lambda: not [p for p in workers if p.is_running() and p.status() != psutil.STATUS_ZOMBIE],
+                 20, "the workers to end")
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert "Traceback" not in stderr and "interrupted" in stderr, stderr
+    assert studies.load_result(out, "baseline")["success"]
+    assert studies.load_result(out, "weaken_soleus_0.9") is None
+    assert studies.load_result(out, "weaken_soleus_0.8") is None
+    assert list(pd.read_csv(out / studies.SUMMARY_FILE)["case"]) == ["baseline"]
+    study = studies.study_from_alterations([["weaken:soleus=0.9"], ["weaken:soleus=0.8"]])
+    summary = studies.run_study(study, out, resume=True, solver=fake_solver, progress=False)
+    assert summary["success"].all() and len(summary) == 3
+    assert sorted(calls(out)[1 + running:]) == ["weaken_soleus_0.8", "weaken_soleus_0.9"]
+    assert not list((out / "cases").glob(".*"))
+
+
+def interrupted_solver(case, settings, warm_dir, directory):
+    """fake_solver, but Ctrl-C arrives during the 0.6 case's solve (as collocation raises it)."""
+    from collocation import SolveInterrupted
+    if "0.6" in " ".join(case["alterations"]):
+        calls_log = Path(directory).parents[1] / "calls.log"
+        calls_log.write_text(calls_log.read_text() + case["name"] + "\n")
+        raise SolveInterrupted("prediction at 1.2 m/s, 20 intervals", 7)
+    return fake_solver(case, settings, warm_dir, directory)
+
+
+def test_an_interrupted_case_stops_the_study_and_is_solved_on_resume(tmp_path):
+    study = studies.study_from_config(write_config(tmp_path))
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt, match="after 7 Ipopt iterations"):
+        studies.run_study(study, out, solver=interrupted_solver, progress=False)
+    assert calls(out) == ["baseline", "knee_fused", "pf_strength0.8", "pf_strength0.6"]   # then stop
+    assert studies.load_result(out, "pf_strength0.6") is None
+    assert not list((out / "cases").glob(".*")), "the interrupted case's temporary directory kept"
+    summary = studies.run_study(study, out, resume=True, solver=fake_solver, progress=False)
+    assert calls(out)[4:] == ["pf_strength0.6", "pf_strength0.4"] and summary["success"].all()
 
 
 def test_a_second_run_on_a_running_study_is_refused(tmp_path, capsys, no_plots):
