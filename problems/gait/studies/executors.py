@@ -7,6 +7,7 @@ recorded (its temporary directory is removed by the next run)."""
 from __future__ import annotations
 
 import ctypes
+import logging
 import os
 import signal
 import sys
@@ -89,7 +90,9 @@ class _DaskExecutor:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:      # Ctrl-C: Dask's logs of the cancelled tasks are noise
+            logging.getLogger("distributed").setLevel(logging.CRITICAL)
         self.client.close()
         if self.cluster is not None:
             self.cluster.close()
