@@ -118,6 +118,7 @@ def timed_baseline(model, settings, repeat):
     return solved[0][0], first
 
 
+@cli.command
 def main(argv=None) -> int:
     args = parse_arguments(argv)
     from problems.gait.ocp.prediction import PredictionSettings, default_model, embedded_reference, predict

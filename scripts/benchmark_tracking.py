@@ -92,6 +92,7 @@ def moco_model():
     return gait_model(body_mass=MOCO_BODY_MASS, height=MOCO_HEIGHT)
 
 
+@cli.command
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", nargs="+", choices=CASES, default=None)

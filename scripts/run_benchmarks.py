@@ -17,6 +17,7 @@ import sys
 
 from collocation.files import write_atomic
 from problems.benchmarks.suite import run_suites
+from problems.gait import cli
 
 
 def _finite_or_none(value):
@@ -47,6 +48,7 @@ def _line(row):
     return text + (f"  {extras}" if extras else "") + kind
 
 
+@cli.command
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="hermite_simpson and radau3, one mesh each")
