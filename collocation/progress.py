@@ -20,6 +20,7 @@ import signal
 import sys
 import threading
 import time
+import weakref
 from dataclasses import dataclass
 
 import casadi as ca
@@ -84,6 +85,11 @@ class Monitor(ca.Callback):
         self.solver, self.interrupted, self.error, self.ipopt_start = None, False, None, None
         self.construct(f"monitor_{id(self)}", {})
 
+    def watch(self, solver) -> None:
+        """The solver whose iterations are reported (a weak reference: the solver holds this
+        callback, so a strong one would keep both alive after the solve)."""
+        self.solver = weakref.ref(solver)
+
     def get_n_in(self):
         return ca.nlpsol_n_out()
 
@@ -114,7 +120,8 @@ class Monitor(ca.Callback):
         return [1 if self.interrupted else 0]
 
     def _iterations(self) -> dict:
-        return self.solver.stats().get("iterations", {}) if self.solver is not None else {}
+        solver = self.solver() if self.solver is not None else None
+        return solver.stats().get("iterations", {}) if solver is not None else {}
 
     def event(self, now: float, status: str | None = None, success=None, iteration=None,
               objective=None) -> Progress:

@@ -176,7 +176,7 @@ def _solve_mesh(ocp: OCP, transcription, mesh, guess, settings: _Settings, stage
     monitor = Monitor(stage, settings.progress, opts["ipopt"]["tol"], start)
     solver = ca.nlpsol("collocation", "ipopt", nlp.problem,
                        {**opts, "expand": settings.expand, "iteration_callback": monitor})
-    monitor.solver = solver
+    monitor.watch(solver)
     build_s = time.perf_counter() - start
     with stop_on_interrupt(monitor):
         try:
