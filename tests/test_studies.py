@@ -187,6 +187,39 @@ def test_dask_local_cluster_runs_the_study(tmp_path):
     assert json.loads((tmp_path / "d" / "study.json").read_text())["cases"][1]["after"] == "baseline"
 
 
+def reporting_solver(case, settings, warm_dir, directory):
+    """fake_solver that reports two stages as collocation does, and logs how many cases the
+    study had collected (summary.csv rows) when it started."""
+    from collocation import Progress
+    from problems.gait.studies.progress import case_reporter
+    summary = Path(directory).parents[1] / studies.SUMMARY_FILE
+    collected = len(pd.read_csv(summary)) if summary.exists() else 0
+    with open(Path(directory).parents[1] / "collected.log", "a") as handle:
+        handle.write(f"{case['name']} {collected}\n")
+    report = case_reporter(case["name"])
+    for stage in ("warm start", "prediction"):
+        for i in range(3):
+            report(Progress(stage, i, 1.0 / (i + 1), 10.0 ** -i, 1.0, 0.01 * i))
+        report(Progress(stage, 2, 1 / 3, 1e-2, 1.0, 0.03, status="Solve_Succeeded", success=True))
+    return fake_solver(case, settings, warm_dir, directory)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_progress_shows_every_stage_of_every_case_and_moves_per_case(tmp_path, capsys, workers, no_plots):
+    study = studies.study_from_config(write_config(tmp_path))
+    out = tmp_path / "out"
+    studies.run_study(study, out, solver=reporting_solver, progress=True, workers=workers)
+    captured = capsys.readouterr()
+    names = [c.name for c in study.cases]
+    for name in names:
+        for stage in ("warm start", "prediction"):
+            assert f"{name}: {stage}: Solve_Succeeded, 2 iterations, objective 0.333333, 0.0 s" in captured.err
+    assert "Solve_Succeeded" not in captured.out
+    if workers == 1:   # each case is collected before the next starts, not once per generation
+        collected = [line.split() for line in (out / "collected.log").read_text().splitlines()]
+        assert collected == [[name, str(i)] for i, name in enumerate(names)]
+
+
 def dying_solver(case, settings, warm_dir, directory):
     """Kills its worker process for one case (a segfault or the OOM killer would)."""
     import os

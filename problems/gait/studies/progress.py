@@ -7,6 +7,7 @@ off, or a Dask worker)."""
 from __future__ import annotations
 
 import queue
+import sys
 import time
 
 REFRESH_S = 0.2            # the bar's text is redrawn at most this often
@@ -36,7 +37,7 @@ class StudyProgress:
         name, event = item
         if event.final:
             self.current.pop(name, None)
-            self.bar.write(f"{name}: {event.line()}")
+            self.bar.write(f"{name}: {event.line()}", file=sys.stderr)
         else:
             self.current[name] = event
         now = time.monotonic()

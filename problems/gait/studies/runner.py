@@ -142,6 +142,8 @@ def run_study(study: Study, out_dir, *, resume: bool = False, solver=None, progr
         try:
             with executor(workers, scheduler, events) as pool:
                 _run_cases(study, out_dir, done, solver or solve_study_case, pool, bar, reporter)
+            if reporter is not None:
+                reporter.drain()                 # what the workers sent before they ended
         finally:
             set_sink(None)
             bar.close()
