@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import shutil
 import signal
 import sys
 import threading
@@ -169,8 +170,10 @@ class ConsoleProgress:
         if not event.final and self.last is not None and now - self.last < self.every_s:
             return
         self.last = None if event.final else now
-        if self.tty:
-            self.stream.write("\r\x1b[K" + event.line() + ("\n" if event.final else ""))
+        if self.tty and event.final:
+            self.stream.write("\r\x1b[K" + event.line() + "\n")
+        elif self.tty:         # a line wider than the terminal would wrap and not be redrawn
+            self.stream.write("\r\x1b[K" + event.line()[:shutil.get_terminal_size().columns - 1])
         else:
             self.stream.write(event.line() + "\n")
         self.stream.flush()

@@ -109,7 +109,7 @@ def _events(n):
                              success=True)]
 
 
-def test_console_reporter_one_line_per_stage_live_on_a_terminal_plain_in_a_log():
+def test_console_reporter_one_line_per_stage_live_on_a_terminal_plain_in_a_log(monkeypatch):
     log = io.StringIO()
     reporter = ConsoleProgress(log)
     for event in _events(5):
@@ -124,3 +124,7 @@ def test_console_reporter_one_line_per_stage_live_on_a_terminal_plain_in_a_log()
     text = terminal.getvalue()
     assert text.count("\r\x1b[K") == 6 and text.count("\n") == 1 and text.endswith("0.5 s\n")
     assert text.split("\r\x1b[K")[4].startswith("stage: iteration 3, objective 0.25, inf_pr 1.0e-03")
+    monkeypatch.setenv("COLUMNS", "20")                   # a live line never wraps
+    narrow = Terminal()
+    ConsoleProgress(narrow)(_events(1)[0])
+    assert narrow.getvalue() == "\r\x1b[K" + "stage: iteration 0,"[:19]
