@@ -105,6 +105,7 @@ def main(argv=None) -> int:
                                   args.jit),
               "activation_guess": args.activation_guess, "hessian": args.hessian,
               "ipopt_options": ipopt_options_2d(args.linear_solver), "machine": cli.machine()}
+    out.start_writing()
     solution.save(args.out / "tracking")
     if args.predict:
         prediction = prediction_2d(model)

@@ -79,6 +79,7 @@ def main(argv=None) -> int:
     guess = load_solution(args.guess) if args.guess else "inverse_dynamics"
     result = predict(None, args.alter, settings, guess, verbose=args.verbose,
                      progress=cli.progress(args))
+    out.start_writing()
     summary = write_prediction(result, args.out)
     out.finish()
     report(summary)

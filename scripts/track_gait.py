@@ -50,6 +50,7 @@ def main(argv=None) -> int:
                         intervals=args.intervals, scheme=args.scheme, guess=args.guess,
                         tol=args.tol, hessian=args.hessian, max_iter=args.max_iter,
                         verbose=args.verbose, progress=cli.progress(args))
+    out.start_writing()
     summary = write_tracking(result, args.out)
     out.finish()
     angles = ", ".join(f"{k} {v:.1f}" for k, v in summary["rms_angle_deg"].items())

@@ -30,6 +30,18 @@ def test_a_reused_out_directory_loses_only_the_previous_runs_unwritten_files(tmp
                                                                              "solution/states.csv"]
 
 
+def test_a_run_interrupted_while_writing_leaves_no_summary_claiming_success(tmp_path):
+    first = cli.OutputDirectory(tmp_path / "out")
+    write_atomic(first.path / "angles.csv", "first run")
+    write_atomic(first.path / "summary.json", '{"success": true}')
+    first.finish()
+    second = cli.OutputDirectory(tmp_path / "out")
+    second.start_writing()
+    write_atomic(second.path / "angles.csv", "second run")      # then Ctrl-C: no finish()
+    assert not (second.path / "summary.json").exists()
+    assert (second.path / "angles.csv").read_text() == "second run"
+
+
 def test_a_manifest_never_reaches_outside_the_directory(tmp_path):
     outside = tmp_path / "precious.txt"
     outside.write_text("keep")

@@ -15,8 +15,9 @@ or a path under a file is bad input. A reused output directory: the files this p
 there in its previous run (listed in ``DIR/.outputs.json``) that the new run does not write again
 are removed once the new run's files are written, so the directory never mixes two runs (e.g. an
 ``activations.csv`` of a muscle-driven run next to a torque-driven one). Nothing else in the
-directory is touched: files the user put there are never deleted, and an interrupted run leaves
-the earlier results in place.
+directory is touched: files the user put there are never deleted, and a run interrupted while
+solving leaves the earlier results in place (one interrupted while writing leaves no
+``summary.json``: nothing there claims to be finished).
 """
 from __future__ import annotations
 
@@ -179,6 +180,12 @@ class OutputDirectory:
             return []
         return [f for f in files if isinstance(f, str) and not Path(f).is_absolute()
                 and ".." not in Path(f).parts]
+
+    def start_writing(self, marker: str = "summary.json") -> None:
+        """Remove the previous run's `marker` (the file that says a run finished) before this run
+        replaces any result: a run interrupted while writing leaves no directory that claims to
+        be finished; interrupted before (while solving), the previous results stay whole."""
+        (self.path / marker).unlink(missing_ok=True)
 
     def finish(self) -> list:
         """Remove the previous run's files that this run did not write; record this run's.
