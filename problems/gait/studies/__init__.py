@@ -9,7 +9,8 @@ temporary directory renamed into place (atomic), with ``result.json`` holding it
 outcome; an interrupted study run again with ``resume=True`` skips the finished cases (failed
 ones included: a failure is a result; a case whose worker process died is retried) and
 warm-starts the rest from them. A case that fails, raises or loses its worker is recorded with
-its status and does not stop the others. A run locks the study directory (:mod:`.lock`); resume
+its status and does not stop the others; Ctrl-C stops the run and records nothing of the cases
+it interrupted (resume solves them). A run locks the study directory (:mod:`.lock`); resume
 verifies each checkpoint's files (sizes and SHA-256 recorded in ``result.json``); worker
 processes end with their parent.
 
