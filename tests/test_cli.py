@@ -3,6 +3,7 @@ files of the previous run that the new run does not write, and nothing else; out
 the user's umask; the exit statuses."""
 import json
 import os
+import signal
 
 import pytest
 
@@ -77,10 +78,38 @@ def test_exit_statuses_and_the_command_wrapper(capsys):
 
     assert (cli.CONVERGED, cli.NOT_CONVERGED, cli.BAD_INPUT, cli.INTERRUPTED) == (0, 1, 2, 130)
     assert bad([]) == 2 and "error: table.csv: column 'x' is bad" in capsys.readouterr().err
-    assert interrupted([]) == 130
+    handler = signal.getsignal(signal.SIGINT)
+    try:
+        assert interrupted([]) == 130
+    finally:
+        signal.signal(signal.SIGINT, handler)        # later tests' child processes inherit it
     assert cli.exit_status({"success": False, "status": "Maximum_Iterations_Exceeded",
                             "message": "limit"}, "DIR") == 1
     assert "NOT CONVERGED (Maximum_Iterations_Exceeded)" in capsys.readouterr().err
+
+
+def test_an_interrupted_solve_exits_130_and_later_ctrl_c_is_ignored(capsys):
+    import argparse
+    from collocation import ConsoleProgress, SolveInterrupted
+
+    @cli.command
+    def solving(argv):
+        raise SolveInterrupted("tracking", 12)
+
+    handler = signal.getsignal(signal.SIGINT)
+    try:
+        assert solving([]) == 130
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN          # the exit is not interrupted
+    finally:
+        signal.signal(signal.SIGINT, handler)
+    assert capsys.readouterr().err == ("interrupted: tracking: interrupted after 12 Ipopt iterations; "
+                                       "nothing of it was written\n")
+    parser = argparse.ArgumentParser()
+    cli.add_quiet(parser)
+    parser.add_argument("--verbose", action="store_true")
+    assert isinstance(cli.progress(parser.parse_args([])), ConsoleProgress)
+    assert cli.progress(parser.parse_args(["--quiet"])) is None
+    assert cli.progress(parser.parse_args(["--verbose"])) is None        # Ipopt's own table instead
 
 
 def test_machine_record_names_the_cores_and_the_load():
