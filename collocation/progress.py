@@ -10,7 +10,8 @@ only sets a flag; the callback then asks Ipopt to stop (``User_Requested_Stop``)
 raises :class:`~collocation.errors.SolveInterrupted` — never a result. Without this CasADi turns
 Ctrl-C into ``NonIpopt_Exception_Thrown`` (a "KeyboardInterruptException" warning), a status
 that cannot be told from a failure. The signal handler is only installed from the main thread
-(Python delivers signals there); a solve in another thread stops on Ctrl-C the CasADi way.
+(Python delivers signals there; a solve in another thread stops on Ctrl-C the CasADi way) and
+where SIGINT is not ignored (a background job's solves stay uninterruptible by it).
 """
 from __future__ import annotations
 
@@ -140,8 +141,10 @@ class Monitor(ca.Callback):
 @contextlib.contextmanager
 def stop_on_interrupt(monitor: Monitor):
     """While the block runs (Ipopt), SIGINT sets ``monitor.interrupted`` instead of raising;
-    a second Ctrl-C meanwhile is ignored. The previous handler is restored afterwards."""
-    if threading.current_thread() is not threading.main_thread():
+    a second Ctrl-C meanwhile is ignored. The previous handler is restored afterwards. Where
+    SIGINT is ignored (a background job, a study's worker process) it stays ignored."""
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         yield
         return
 

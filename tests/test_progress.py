@@ -73,6 +73,20 @@ def test_ctrl_c_during_ipopt_raises_solve_interrupted_not_a_result():
     assert solve(cart_pole(), intervals=20).success                      # and the next solve runs
 
 
+def test_an_ignored_sigint_stays_ignored():
+    """A background job (or a study's worker) ignores SIGINT: its solves are not interrupted."""
+    def press_ctrl_c(event):
+        if event.iteration == 1 and not event.final:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        sol = solve(cart_pole(), intervals=20, progress=press_ctrl_c)
+    finally:
+        signal.signal(signal.SIGINT, handler)
+    assert sol.success and sol.iterations > 30
+
+
 def test_the_progress_callable_stops_a_solve_by_raising():
     def interrupt(event):
         if event.iteration == 2:
