@@ -379,7 +379,7 @@ def interrupted_solver(case, settings, warm_dir, directory):
     return fake_solver(case, settings, warm_dir, directory)
 
 
-def test_an_interrupted_case_stops_the_study_and_is_solved_on_resume(tmp_path):
+def test_an_interrupted_case_stops_the_study_and_is_solved_on_resume(tmp_path, no_plots):
     study = studies.study_from_config(write_config(tmp_path))
     out = tmp_path / "out"
     with pytest.raises(KeyboardInterrupt, match="after 7 Ipopt iterations"):
