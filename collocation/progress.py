@@ -59,9 +59,13 @@ class Progress:
         if self.final:
             return (f"{self.stage}: {self.status}, {self.iteration} iterations, objective "
                     f"{self.objective:.6g}, {self.elapsed_s:.1f} s")
-        left = "" if self.remaining_s is None else f", ~{self.remaining_s:.0f} s left"
+        left = "" if self.remaining_s is None else f", ~{_duration(self.remaining_s)} left"
         return (f"{self.stage}: iteration {self.iteration}, objective {self.objective:.6g}, "
                 f"inf_pr {self.inf_pr:.1e}, {self.elapsed_s:.1f} s{left}")
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
 
 
 def remaining_estimate(errors, tol: float, running_s: float) -> float | None:

@@ -4,6 +4,7 @@ import io
 import os
 import re
 import signal
+from dataclasses import replace
 
 import pytest
 
@@ -110,6 +111,9 @@ def test_remaining_time_from_the_log_error_progress():
     assert remaining_estimate([1.0, 0.3, 0.001], 1e-4, 6.0) == pytest.approx(2.0)    # 3/4 of the way
     assert remaining_estimate([1.0, 2.0, 1.0], 1e-4, 6.0) is None                   # no progress yet
     assert remaining_estimate([1e-5], 1e-4, 6.0) is None                            # already there
+    event = Progress("s", 9, 1.0, 1e-3, 1e-2, 12.34, remaining_s=600.0)
+    assert event.line() == "s: iteration 9, objective 1, inf_pr 1.0e-03, 12.3 s, ~10 min left"
+    assert replace(event, remaining_s=42.4).line().endswith("12.3 s, ~42 s left")
 
 
 class Terminal(io.StringIO):
