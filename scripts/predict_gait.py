@@ -12,8 +12,9 @@ initial guess: its inverse dynamics, solved first at the trial's own speed (0.99
 mesh, then continued to the requested speed. Writes tables (CSV), one full stride for OpenSim
 (model.osim with the alterations, coordinates.sto, states.sto, grf.mot + external_loads.xml, activations.sto),
 clinical figures (kinematics, kinetics, grf, activations .png against the embedded trial, not
-tracked), gait_cycle.csv and DIR/summary.json. Exit status: 0 converged, 1 Ipopt did not converge (files
-are still written, with "success": false), 2 bad input.
+tracked), gait_cycle.csv and DIR/summary.json; a live line per solve on stderr (--quiet: none).
+Exit status: 0 converged, 1 Ipopt did not converge (files are still written, with "success":
+false), 2 bad input, 130 interrupted (Ctrl-C: nothing written).
 """
 import argparse
 import sys
@@ -56,6 +57,7 @@ def parse_arguments(argv=None):
     parser.add_argument("--max-iter", type=cli.positive_int, default=1500,
                         help="Ipopt iteration limit per solve (default 1500)")
     parser.add_argument("--verbose", action="store_true", help="show Ipopt's iterations")
+    cli.add_quiet(parser)
     parser.add_argument("--out", required=True, help="output directory")
     return parser.parse_args(argv)
 
@@ -77,7 +79,9 @@ def main(argv=None) -> int:
                                   max_iter=args.max_iter)
     settings.validate()
     guess = load_solution(args.guess) if args.guess else "inverse_dynamics"
-    result = predict(None, args.alter, settings, guess, verbose=args.verbose)
+    result = predict(None, args.alter, settings, guess, verbose=args.verbose,
+                     progress=cli.progress(args))
+    out.start_writing()
     summary = write_prediction(result, args.out)
     out.finish()
     report(summary)

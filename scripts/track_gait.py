@@ -18,8 +18,9 @@ collocation of degree 3 over intervals of ``--mesh-interval`` seconds.
 
 Writes tables (CSV), one full stride for OpenSim (model.osim, coordinates.sto, states.sto, grf.mot +
 external_loads.xml, activations.sto), clinical figures (kinematics, kinetics, grf, activations
-.png against the tracked data) and DIR/summary.json. Exit status: 0 converged,
-1 Ipopt did not converge (files are still written, with "success": false), 2 bad input.
+.png against the tracked data) and DIR/summary.json; a live line per solve on stderr (--quiet:
+none). Exit status: 0 converged, 1 Ipopt did not converge (files are still written, with
+"success": false), 2 bad input, 130 interrupted (Ctrl-C: nothing written).
 """
 import argparse
 import math
@@ -52,6 +53,7 @@ def parse_arguments(argv=None):
                         help="Ipopt tolerance (default 1e-4; with --model 1e-2, Moco's example)")
     parser.add_argument("--max-iter", type=cli.positive_int, default=1000, help="Ipopt iteration limit (default 1000)")
     parser.add_argument("--verbose", action="store_true", help="show Ipopt's iterations")
+    cli.add_quiet(parser)
     parser.add_argument("--out", required=True, help="output directory")
     imported = parser.add_argument_group("an imported OpenSim model and trial")
     imported.add_argument("--model", type=Path, help="OpenSim model (.osim)")
@@ -114,7 +116,8 @@ def track_imported(args):
     guess = args.guess or ("tracked_states" if args.torque_driven else "inverse_dynamics")
     return track_motion(model, reference, setup, scheme=args.scheme or "radau3", intervals=intervals,
                         guess=None if guess == "tracked_states" else inverse_dynamics_guess,
-                        tol=args.tol or 1e-2, max_iter=args.max_iter, verbose=args.verbose)
+                        tol=args.tol or 1e-2, max_iter=args.max_iter, verbose=args.verbose,
+                        progress=cli.progress(args))
 
 
 @cli.command
@@ -131,7 +134,9 @@ def main(argv=None) -> int:
         result = track_gait(args.data, actuation=actuation, symmetric=not args.full_cycle,
                             intervals=args.intervals, scheme=args.scheme or "hermite_simpson",
                             guess=args.guess or "inverse_dynamics", tol=args.tol or 1e-4,
-                            hessian=args.hessian, max_iter=args.max_iter, verbose=args.verbose)
+                            hessian=args.hessian, max_iter=args.max_iter, verbose=args.verbose,
+                            progress=cli.progress(args))
+    out.start_writing()
     summary = write_tracking(result, args.out)
     out.finish()
     angles = ", ".join(f"{k} {v:.1f}" for k, v in summary["rms_angle_deg"].items())
