@@ -14,6 +14,7 @@ from problems.gait.ocp import costs
 from problems.gait.ocp.motion_tracking import (MotionTrackingSetup, build_motion_tracking,
                                                reference_symbolic, tracked_states_guess)
 from problems.gait.ocp.reference import reference_from_opensim
+from problems.gait.ocp.warm_start import inverse_dynamics_guess
 from collocation import solve
 
 pytestmark = pytest.mark.skipif(not MOCO_3D.is_dir(), reason=f"shared OpenSim data absent ({MOCO_3D})")
@@ -135,3 +136,13 @@ def test_a_short_window_of_the_torque_driven_tracking_converges(base):
     data = reference.value("q_hip_flexion_r", solution.time - solution.t0)
     assert math.degrees(np.sqrt(np.mean((q[:, hip] - data) ** 2))) < 3.0
     assert sum(costs.values(gp, solution).values()) == pytest.approx(solution.objective, rel=1e-6)
+
+
+def test_the_inverse_dynamics_warm_start_runs_on_the_windows_clock(torque):
+    """A tracked window starts at its start time (0.48 s): the guess is indexed by the OCP's time
+    and follows the data there."""
+    model, reference, gp = torque
+    guess = inverse_dynamics_guess(gp, reference, samples=21)
+    assert guess.index[0] == pytest.approx(gp.ocp.t0) and guess.index[-1] == pytest.approx(gp.ocp.tf)
+    knee = reference.value("q_knee_angle_r", guess.index.to_numpy() - gp.ocp.t0)
+    assert np.abs(guess["q_knee_angle_r"].to_numpy() - knee).max() < 0.05

@@ -48,7 +48,9 @@ def inverse_dynamics_guess(gp: GaitOCP, reference: TrackingReference, samples: i
     """Every state and control seeded from the measured motion (see the module docstring)."""
     times = np.linspace(0.0, reference.duration, samples)
     q, qd, qdd = reference_kinematics(gp, reference, times)
-    return motion_guess(gp, times, q, qd, qdd)
+    frame = motion_guess(gp, times, q, qd, qdd)
+    frame.index = pd.Index(gp.ocp.t0 + times, name="time")    # the OCP's clock: a window's start time
+    return frame
 
 
 def motion_guess(gp: GaitOCP, times, q, qd, qdd) -> pd.DataFrame:
