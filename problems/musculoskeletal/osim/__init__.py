@@ -41,7 +41,8 @@ What the planar reduction drops or keeps (exact for motion in the x-y plane):
 - activation dynamics smoothing: the file's ``activation_dynamics_smoothing`` or OpenSim's default
   0.1 (not this toolbox's default 10): Moco's 2D walking optimum is only reproduced with 0.1.
 - CoordinateActuators become ``model.actuators`` (problems.musculoskeletal.CoordinateActuator).
-- muscles' default_activation, min_control, max_control, ignore_tendon_compliance and
+- a DeGrooteFregly2016Muscle's min_control is its minimum activation (Moco bounds activation by
+  the control bounds); muscles' default_activation, max_control, ignore_tendon_compliance and
   ignore_activation_dynamics are not read: the OCP sets excitation bounds, the tendon model and
   activation dynamics.
 """

@@ -157,6 +157,8 @@ def _check_references(source, bodies, coordinates, muscles, actuators, spheres, 
                 need("coordinate", p.condition[0], coordinates, f"muscle {m.name!r} point {p.name!r}")
             for coordinate, _ in p.moving.values():
                 need("coordinate", coordinate, coordinates, f"muscle {m.name!r} point {p.name!r}")
+        for coordinate in (m.function_path.coordinates if m.function_path is not None else ()):
+            need("coordinate", coordinate, coordinates, f"muscle {m.name!r} FunctionBasedPath")
     for a in actuators:
         need("coordinate", a.coordinate, coordinates, f"actuator {a.name!r}")
     for f in limit_forces:

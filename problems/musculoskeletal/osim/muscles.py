@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from problems.errors import ModelError
 from problems.musculoskeletal.muscles.degroote2016 import (TENDON_STRAIN, Muscle,
                                                            tendon_stiffness_from_strain)
+from problems.musculoskeletal.osim.path_sets import parse_function_based_path
 from problems.musculoskeletal.osim.paths import parse_geometry_path
 
 NATIVE_MUSCLE = "DeGrooteFregly2016Muscle"
@@ -16,7 +17,8 @@ _REQUIRED_NUMBERS = ("max_isometric_force", "optimal_fiber_length", "tendon_slac
 _MUSCLE_NUMBERS = _REQUIRED_NUMBERS + (
     "pennation_angle_at_optimal", "max_contraction_velocity", "activation_time_constant",
     "deactivation_time_constant", "tendon_strain_at_one_norm_force", "fiber_damping",
-    "active_force_width_scale", "activation_dynamics_smoothing")
+    "active_force_width_scale", "activation_dynamics_smoothing", "min_control",
+    "passive_fiber_strain_at_one_norm_force")
 # OpenSim's DeGrooteFregly2016Muscle default activation_dynamics_smoothing: 0.1, "the model's
 # original value" (De Groote et al. 2016; OpenSim CHANGELOG), used when the file has none.
 OPENSIM_ACTIVATION_SMOOTHING = 0.1
@@ -29,41 +31,47 @@ class OsimMuscle:
     parameters: dict
     path: list
     wraps: list = field(default_factory=list)     # names of the wrap objects of its path
+    function_path: object = None                  # its FunctionBasedPath (then path is [])
 
 
 def parse_muscle(rd, el):
-    """OsimMuscle of a muscle element: the numbers and flags it sets, and its path."""
-    path, wraps = parse_geometry_path(rd, el)
+    """OsimMuscle of a muscle element: the numbers and flags it sets, and its path (a
+    GeometryPath, or an OpenSim 4.5 FunctionBasedPath)."""
+    function_el = el.find("FunctionBasedPath")
+    function_path = None if function_el is None else parse_function_based_path(rd, function_el)
+    path, wraps = ([], []) if function_path is not None else parse_geometry_path(rd, el)
     parameters = {}
     for key in _MUSCLE_NUMBERS:
         if key in _REQUIRED_NUMBERS or el.find(key) is not None:
             parameters[key] = rd.number(el, key)
     parameters["ignore_passive_fiber_force"] = rd.flag(el, "ignore_passive_fiber_force", False)
-    return OsimMuscle(el.get("name"), el.tag, parameters, path, wraps)
+    return OsimMuscle(el.get("name"), el.tag, parameters, path, wraps, function_path)
 
 
 def model_muscle(source, muscle: OsimMuscle, path):
     """problems.musculoskeletal.Muscle of a parsed muscle and its path (a paths.Path)."""
     p = muscle.parameters
     where = f"{source}: muscle {muscle.name!r}"
-    if p.get("active_force_width_scale", 1.0) != 1.0:
-        raise ModelError(f"{where}: active_force_width_scale {p['active_force_width_scale']} != 1 "
-                         "is not supported")
-    if p["ignore_passive_fiber_force"]:
-        raise ModelError(f"{where}: ignore_passive_fiber_force=true is not supported")
     optional = {"pennation_angle": "pennation_angle_at_optimal",
                 "max_contraction_velocity": "max_contraction_velocity",
                 "activation_time_constant": "activation_time_constant",
                 "deactivation_time_constant": "deactivation_time_constant",
-                "fiber_damping": "fiber_damping"}
+                "fiber_damping": "fiber_damping",
+                "active_force_width_scale": "active_force_width_scale",
+                # Moco bounds a DeGrooteFregly2016Muscle's activation by its control bounds
+                "min_activation": "min_control"}
     kwargs = {ours: p[theirs] for ours, theirs in optional.items() if theirs in p}
+    kwargs["ignore_passive_fiber_force"] = p["ignore_passive_fiber_force"]
     kwargs["activation_smoothing"] = p.get("activation_dynamics_smoothing",
                                            OPENSIM_ACTIVATION_SMOOTHING)
     if muscle.kind == NATIVE_MUSCLE:
         kwargs["tendon_stiffness"] = tendon_stiffness_from_strain(
             p.get("tendon_strain_at_one_norm_force", TENDON_STRAIN))
+        if "passive_fiber_strain_at_one_norm_force" in p:
+            kwargs["passive_fiber_strain"] = p["passive_fiber_strain_at_one_norm_force"]
     else:
-        kwargs.pop("fiber_damping", None)
+        for key in ("fiber_damping", "min_activation"):
+            kwargs.pop(key, None)
     try:
         return Muscle(muscle.name, p["max_isometric_force"], p["optimal_fiber_length"],
                       p["tendon_slack_length"], path=path, **kwargs)

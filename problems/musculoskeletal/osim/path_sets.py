@@ -30,7 +30,7 @@ def read_path_set(path) -> dict:
         muscle = _muscle_name(rd, el)
         if muscle in paths:
             raise ModelError(f"{rd.where(el)}: a second path for muscle {muscle!r}")
-        paths[muscle] = _parse_path(rd, el)
+        paths[muscle] = parse_function_based_path(rd, el)
     return paths
 
 
@@ -53,7 +53,8 @@ def _muscle_name(rd, el):
     return parts[2]
 
 
-def _parse_path(rd, el):
+def parse_function_based_path(rd, el):
+    """FunctionBasedPath of a <FunctionBasedPath> element (of a path set, or a muscle's path)."""
     for child in el:
         if not isinstance(child.tag, str) or child.tag in _VISUAL_ONLY:
             continue

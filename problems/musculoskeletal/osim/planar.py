@@ -107,6 +107,10 @@ def _check_planar_content(osim: OsimModel, source):
         raise ModelError(f"{source}: constraints {[c.name for c in osim.couplers]} are not "
                          "supported in a planar import (load_osim(..., dimension=3) eliminates "
                          "coordinate couplers)")
+    function_paths = [m.name for m in osim.muscles if m.function_path is not None]
+    if function_paths:
+        raise ModelError(f"{source}: muscles {function_paths} have FunctionBasedPaths: "
+                         "load_osim(..., dimension=3) reads them")
     wrapped = [m.name for m in osim.muscles if m.wraps]
     if wrapped:
         raise ModelError(f"{source}: muscles {wrapped}: path wrapping is not supported")

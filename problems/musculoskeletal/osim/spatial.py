@@ -72,6 +72,8 @@ def _joint(joint, coordinates):
 def _path(source, muscle, paths):
     if muscle.name in paths:
         return paths[muscle.name]
+    if muscle.function_path is not None:
+        return muscle.function_path
     if muscle.wraps:
         raise ModelError(f"{source}: muscle {muscle.name!r} wraps over {muscle.wraps[0]!r}: wrap "
                          "objects are not supported; give a FunctionBasedPathSet (path_set=) with "

@@ -1,17 +1,22 @@
 """Write a model as an OpenSim 4.x ``.osim`` file that the OpenSim GUI opens and
-:func:`~problems.musculoskeletal.osim.load_osim` reads back with the same dynamics.
+:func:`~problems.musculoskeletal.osim.load_osim` reads back with the same dynamics (planar models
+with the default ``dimension=2``, 3-D ones with ``dimension=3``).
 
 ``write_osim(model, path)`` writes: every segment as a Body (mass, COM, inertia; a planar
 segment's single moment I_zz also as I_xx and I_yy, which keeps the inertia physical and cannot
-change motion in the x-y plane); every joint as a CustomJoint whose SpatialTransform has the
-joint's translations (translation1..3, along the parent offset frame's axes) and rotations
-(rotation1..3, body-fixed), each a Constant, LinearFunction or one of the model's spline
-functions of one coordinate, the unused axes Constant 0 about the remaining unit axes; the
-offsets as PhysicalOffsetFrames; muscles as DeGrooteFregly2016Muscle with their PathPoint,
-ConditionalPathPoint and MovingPathPoint paths; contact spheres as SmoothSphereHalfSpaceForce
-against a ContactHalfSpace on ground; PassiveJoint elements (and imported expression forces) as
-ExpressionBasedCoordinateForce; coordinate actuators as CoordinateActuator. Anything else raises
-ModelError naming the element.
+change motion in the x-y plane); every WeldJoint as a WeldJoint and every other joint as a
+CustomJoint whose SpatialTransform has the joint's translations (translation1..3, along the
+parent offset frame's axes) and rotations (rotation1..3, body-fixed), each a Constant,
+LinearFunction or one of the model's spline functions of one coordinate, the unused axes
+Constant 0 about the remaining unit axes; the offsets as PhysicalOffsetFrames; coordinate
+couplers as CoordinateCouplerConstraints; muscles as DeGrooteFregly2016Muscle (min_control: the
+minimum activation) with their PathPoint, ConditionalPathPoint and MovingPathPoint paths or their
+FunctionBasedPath (MultivariatePolynomialFunction, OpenSim 4.5); contact spheres as
+SmoothSphereHalfSpaceForce against a ContactHalfSpace on ground; PassiveJoint elements (and
+imported expression forces) as ExpressionBasedCoordinateForce; coordinate actuators as
+CoordinateActuator; markers as a MarkerSet. Anything else (transform axes of several
+coordinates, other path or function types, other passive elements) raises ModelError naming the
+element.
 """
 from __future__ import annotations
 
@@ -26,7 +31,8 @@ from collocation.files import write_atomic
 from problems.errors import ModelError
 from problems.musculoskeletal.algebra.geometry import Rotation
 from problems.musculoskeletal.expression_force import ExpressionCoordinateForce
-from problems.musculoskeletal.joints import CustomJoint
+from problems.musculoskeletal.function_based_path import FunctionBasedPath, MultivariatePolynomial
+from problems.musculoskeletal.joints import CustomJoint, WeldJoint
 from problems.musculoskeletal.muscles.degroote2016 import TENDON_C1, TENDON_C3
 from problems.musculoskeletal.passive.joint_limits import PassiveJoint
 from problems.musculoskeletal.paths.points import ConditionalPathPoint, MovingPathPoint
@@ -55,9 +61,7 @@ def _padded(values) -> np.ndarray:
 
 def write_osim(model, path, control_bounds: dict | None = None) -> Path:
     """Write `model` to `path` (atomically). `control_bounds`: muscle -> (min, max) excitation
-    (default 0..1), e.g. a paralysed muscle's fixed excitation."""
-    if model.couplers:
-        raise ModelError(f"write_osim({path}): coordinate couplers {sorted(model.couplers)} are not written")
+    (default: its minimum activation..1), e.g. a paralysed muscle's fixed excitation."""
     document = ET.Element("OpenSimDocument", Version=VERSION)
     root = _sub(document, "Model", name=model.name)
     _sub(root, "gravity", (0.0, -float(model.gravity), 0.0))
@@ -70,9 +74,11 @@ def write_osim(model, path, control_bounds: dict | None = None) -> Path:
     for joint in model.joints:
         _joint(joints, joint)
         joint_of.update({c: joint.name for c in joint.coordinate_names})
+    _couplers(root, model.couplers.values())
     forces = _sub(_sub(root, "ForceSet", name="forceset"), "objects")
     for muscle in model.muscles:
-        _muscle(forces, muscle, joint_of, (control_bounds or {}).get(muscle.name, (0.0, 1.0)))
+        bounds = (control_bounds or {}).get(muscle.name, (muscle.min_activation, 1.0))
+        _muscle(forces, muscle, joint_of, bounds)
     for element in model.passive:
         _passive(forces, element)
     for actuator in model.actuators:
@@ -81,6 +87,7 @@ def write_osim(model, path, control_bounds: dict | None = None) -> Path:
         _sub(holder, "optimal_force", [actuator.optimal_force])
         _sub(holder, "min_control", [actuator.min_control])
         _sub(holder, "max_control", [actuator.max_control])
+    _markers(root, model.markers)
     _contacts(root, forces, model.contacts)
     ET.indent(document, space="  ")
     text = '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(document, encoding="unicode") + "\n"
@@ -104,7 +111,7 @@ def _frame_path(segment: str) -> str:
 
 
 def _joint(parent, joint) -> None:
-    element = _sub(parent, "CustomJoint", name=joint.name)
+    element = _sub(parent, "WeldJoint" if isinstance(joint, WeldJoint) else "CustomJoint", name=joint.name)
     _sub(element, "socket_parent_frame", f"{joint.parent}_offset")
     _sub(element, "socket_child_frame", f"{joint.child}_offset")
     coordinates = _sub(element, "coordinates")
@@ -120,6 +127,8 @@ def _joint(parent, joint) -> None:
         _sub(frame, "socket_parent", _frame_path(segment))
         _sub(frame, "translation", offset.location)
         _sub(frame, "orientation", offset.orientation)
+    if isinstance(joint, WeldJoint):
+        return
     transform = _sub(element, "SpatialTransform")
     rotations, translations = _transform_axes(joint)
     for kind, axes in (("rotation", rotations), ("translation", translations)):
@@ -128,6 +137,20 @@ def _joint(parent, joint) -> None:
             _sub(holder, "coordinates", coordinate or "")
             _sub(holder, "axis", axis)
             _function(_sub(holder, "function"), function)
+
+
+def _couplers(root, couplers) -> None:
+    """CoordinateCouplerConstraints: dependent = function(independent), scale factor 1."""
+    if not couplers:
+        return
+    constraints = _sub(_sub(root, "ConstraintSet", name="constraintset"), "objects")
+    for coupler in couplers:
+        element = _sub(constraints, "CoordinateCouplerConstraint", name=coupler.name)
+        _sub(element, "isEnforced", "true")
+        _function(_sub(element, "coupled_coordinates_function"), coupler.function)
+        _sub(element, "independent_coordinate_names", coupler.independent)
+        _sub(element, "dependent_coordinate_name", coupler.dependent)
+        _sub(element, "scale_factor", [1.0])
 
 
 def _transform_axes(joint):
@@ -201,10 +224,15 @@ def _muscle(parent, muscle, joint_of, bounds) -> None:
     element = _sub(parent, "DeGrooteFregly2016Muscle", name=muscle.name)
     _sub(element, "min_control", [bounds[0]])
     _sub(element, "max_control", [bounds[1]])
-    path = _sub(_sub(element, "GeometryPath", name="path"), "PathPointSet")
-    points = _sub(path, "objects")
-    for k, point in enumerate(muscle.path.points, start=1):
-        _path_point(points, point, f"{muscle.name}-P{k}", joint_of)
+    if isinstance(muscle.path, FunctionBasedPath):
+        _function_based_path(element, muscle, joint_of)
+    elif hasattr(muscle.path, "points"):
+        points = _sub(_sub(_sub(element, "GeometryPath", name="path"), "PathPointSet"), "objects")
+        for k, point in enumerate(muscle.path.points, start=1):
+            _path_point(points, point, f"{muscle.name}-P{k}", joint_of)
+    else:
+        raise ModelError(f"muscle {muscle.name!r}: a {type(muscle.path).__name__} path has no "
+                         "OpenSim form here (supported: path points, FunctionBasedPath)")
     numbers = {"max_isometric_force": muscle.max_isometric_force,
                "optimal_fiber_length": muscle.optimal_fiber_length,
                "tendon_slack_length": muscle.tendon_slack_length,
@@ -217,9 +245,27 @@ def _muscle(parent, muscle, joint_of, bounds) -> None:
                "passive_fiber_strain_at_one_norm_force": muscle.passive_fiber_strain,
                "fiber_damping": muscle.fiber_damping,
                "activation_dynamics_smoothing": muscle.activation_smoothing}
+    if muscle.active_force_width_scale != 1.0:          # OpenSim's default 1
+        numbers["active_force_width_scale"] = muscle.active_force_width_scale
     for key, value in numbers.items():
         _sub(element, key, [value])
+    if muscle.ignore_passive_fiber_force:                # OpenSim's default false
+        _sub(element, "ignore_passive_fiber_force", "true")
     _sub(element, "ignore_tendon_compliance", "false")
+
+
+def _function_based_path(parent, muscle, joint_of) -> None:
+    """OpenSim 4.5's FunctionBasedPath: coordinate paths and a MultivariatePolynomialFunction."""
+    polynomial = muscle.path.length_function
+    if not isinstance(polynomial, MultivariatePolynomial):
+        raise ModelError(f"muscle {muscle.name!r}: only a MultivariatePolynomial length function "
+                         f"is written, got {type(polynomial).__name__}")
+    path = _sub(parent, "FunctionBasedPath", name="path")
+    _sub(path, "coordinate_paths", " ".join(_coordinate_path(c, joint_of) for c in muscle.path.coordinates))
+    function = _sub(_sub(path, "length_function"), "MultivariatePolynomialFunction")
+    _sub(function, "coefficients", polynomial.coefficients)
+    _sub(function, "dimension", str(polynomial.dimension))
+    _sub(function, "order", str(polynomial.order))
 
 
 def _coordinate_path(coordinate, joint_of) -> str:
@@ -283,14 +329,10 @@ def _contacts(root, forces, contacts) -> None:
         if not plane.same_as(sphere.plane):
             raise ModelError(f"contact {sphere.name!r}: two different half-spaces named {plane.name!r}")
     for plane in planes.values():
-        # OpenSim's half-space occupies x > 0 of its frame: its frame's x axis is the inward normal
-        nx, ny, nz = plane.normal
-        if abs(nz) > 1e-12:
-            raise ModelError(f"half-space {plane.name!r}: only normals in the x-y plane are written")
         half = _sub(geometry, "ContactHalfSpace", name=plane.name)
         _sub(half, "socket_frame", "/ground")
         _sub(half, "location", plane.point)
-        _sub(half, "orientation", (0.0, 0.0, math.atan2(-ny, -nx)))
+        _sub(half, "orientation", _half_space_orientation(plane.normal))
     for sphere in contacts:
         element = _sub(geometry, "ContactSphere", name=sphere.name)
         _sub(element, "socket_frame", _frame_path(sphere.segment))
@@ -301,3 +343,24 @@ def _contacts(root, forces, contacts) -> None:
         _sub(force, "socket_half_space", f"/contactgeometryset/{sphere.plane.name}")
         for key in _CONTACT_NUMBERS:
             _sub(force, key, [getattr(sphere, key)])
+
+
+def _half_space_orientation(normal):
+    """Body-fixed X-Y-Z angles of a half-space frame whose x axis is the inward normal (OpenSim's
+    half-space occupies x > 0 of its frame): Rz(c) alone for a normal in the x-y plane, else
+    Ry(b) Rz(c), whose x axis is (cos b cos c, sin c, -sin b cos c)."""
+    dx, dy, dz = -np.asarray(normal, float)
+    if abs(dz) <= 1e-12:
+        return 0.0, 0.0, math.atan2(dy, dx)
+    return 0.0, math.atan2(-dz, dx), math.asin(max(-1.0, min(1.0, dy)))
+
+
+def _markers(root, markers) -> None:
+    if not markers:
+        return
+    holder = _sub(_sub(root, "MarkerSet", name="markerset"), "objects")
+    for marker in markers:
+        element = _sub(holder, "Marker", name=marker.name)
+        _sub(element, "socket_parent_frame", _frame_path(marker.segment))
+        _sub(element, "location", _padded(marker.location))
+        _sub(element, "fixed", "false")
