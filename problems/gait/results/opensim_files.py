@@ -2,8 +2,8 @@
 
 ``model.osim`` (:func:`problems.musculoskeletal.osim.writer.write_osim`), ``coordinates.sto``
 (coordinate names, degrees, ``inDegrees=yes``), ``states.sto`` (OpenSim 4 state paths
-``/jointset/<joint>/<coordinate>/value`` and ``/speed`` in degrees, and the muscles'
-``/forceset/<muscle>/activation``: loaded as a motion it colours the muscles), ``grf.mot`` (OpenSim's columns
+``/jointset/<joint>/<coordinate>/value`` and ``/speed`` in degrees, coupled coordinates included,
+and the muscles' ``/forceset/<muscle>/activation``: loaded as a motion it colours the muscles), ``grf.mot`` (OpenSim's columns
 ``ground_force_<side>_vx`` ..., ``_px`` ..., ``ground_torque_<side>_x`` ...), ``external_loads.xml``
 (one ExternalForce per foot, applied to the body that carries its contact spheres, reading
 ``grf.mot``) and each actuation block's files (``activations.sto``). In the GUI: File > Open Model
@@ -15,6 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 from xml.sax.saxutils import escape
 
+import numpy as np
 import pandas as pd
 
 from collocation.files import write_atomic
@@ -43,16 +44,29 @@ def grf_columns(gp: GaitOCP, solution) -> dict:
     return columns
 
 
+def _coordinate_columns(gp: GaitOCP, solution):
+    """(names, values, speeds) of the OCP's coordinates and then the coupled ones (a coupler's
+    dependent coordinate from its independent one, as OpenSim's constraint makes it)."""
+    model = gp.model
+    names = list(gp.coordinates)
+    coupled = [c for c in model.full_coordinate_names if c in model.couplers]
+    q_full, qd_full = model.full_coordinates(gp.q, gp.qd)
+    rows = [model.full_coordinate_names.index(c) for c in coupled]
+    q = np.hstack([solution.evaluate(gp.q)] + [solution.evaluate(q_full[k]) for k in rows])
+    qd = np.hstack([solution.evaluate(gp.qd)] + [solution.evaluate(qd_full[k]) for k in rows])
+    return names + coupled, q, qd
+
+
 def stride_frames(gp: GaitOCP, solution) -> dict:
     """{file name: DataFrame over one full stride} of the motion files."""
-    q, qd = solution.evaluate(gp.q), solution.evaluate(gp.qd)
+    names, q, qd = _coordinate_columns(gp, solution)
     joint_of = {c: joint.name for joint in gp.model.joints for c in joint.coordinate_names}
-    files = {COORDINATES_FILE: {c: q[:, i] for i, c in enumerate(gp.coordinates)},
+    files = {COORDINATES_FILE: {c: q[:, i] for i, c in enumerate(names)},
              GRF_FILE: grf_columns(gp, solution)}
     for block in gp.actuation:
         files.update(block.sto_files(gp, solution))
     states = {}
-    for i, c in enumerate(gp.coordinates):
+    for i, c in enumerate(names):
         states.update({f"/jointset/{joint_of[c]}/{c}/value": q[:, i], f"/jointset/{joint_of[c]}/{c}/speed": qd[:, i]})
     files[STATES_FILE] = {**states, **files.get("activations.sto", {})}
     frame = pd.DataFrame({"time": solution.time - solution.t0,
