@@ -50,6 +50,7 @@ def test_default_model_round_trip_keeps_the_dynamics(tmp_path):
     again = _read_back(model, tmp_path)
     _same_dynamics(model, again)
     assert again.body_mass == pytest.approx(model.body_mass, rel=1e-12)
+    assert [m.min_activation for m in again.muscles] == [m.min_activation for m in model.muscles]
 
 
 def test_passive_joint_expression_equals_its_moment():
