@@ -16,6 +16,8 @@ from problems.gait.ocp.motion_tracking import (MotionTrackingSetup, build_motion
 from problems.gait.ocp.reference import reference_from_opensim
 from problems.gait.ocp.warm_start import inverse_dynamics_guess
 from collocation import solve
+from problems.gait.results.metrics import tracking_errors
+from problems.gait.results.tables import derived_tables
 
 pytestmark = pytest.mark.skipif(not MOCO_3D.is_dir(), reason=f"shared OpenSim data absent ({MOCO_3D})")
 PELVIS = ("pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx", "pelvis_ty", "pelvis_tz")
@@ -135,6 +137,11 @@ def test_a_short_window_of_the_torque_driven_tracking_converges(base):
     hip = model.coordinate_names.index("hip_flexion_r")
     data = reference.value("q_hip_flexion_r", solution.time - solution.t0)
     assert math.degrees(np.sqrt(np.mean((q[:, hip] - data) ** 2))) < 3.0
+    # the reported errors compare on the window's clock (the reference starts at 0.6 s)
+    errors = tracking_errors(gp, reference, derived_tables(gp, solution))
+    assert errors["rms_angle_deg"]["hip_flexion_r"] == pytest.approx(
+        math.degrees(np.sqrt(np.mean((q[:, hip] - data) ** 2))), rel=1e-9)
+    assert errors["mean_rms_angle_deg"] < 3.0 and errors["rms_grf_bw"] < 0.1
     assert sum(costs.values(gp, solution).values()) == pytest.approx(solution.objective, rel=1e-6)
 
 

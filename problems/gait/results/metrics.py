@@ -25,7 +25,7 @@ def tracking_errors(gp: GaitOCP, reference, tables: dict) -> dict:
     components, with rms_grf_bw_components per component.
     """
     angles, grf = tables["angles"], tables["grf"]
-    time = angles["time"].to_numpy()
+    time = angles["time"].to_numpy() - reference.start_time      # the reference's clock starts at 0
     angle_rms, translation_rms = {}, {}
     for c in reference.coordinates:
         if c not in angles:
