@@ -15,34 +15,59 @@ from scipy.interpolate import CubicSpline
 from problems.errors import DataError
 from problems.gait.data.gait_table import to_model_coordinates, with_left_side
 from problems.gait.data.reduction import derivative
+from problems.musculoskeletal.multibody import Kinematics
 
 
 @dataclass
 class ExternalLoad:
-    """A force on `segment` at a world point (ground reaction at the CoP), over n frames."""
+    """A force on `segment` at a world point (e.g. a ground reaction at the CoP) and a free moment,
+    over n frames, in the world frame: planar models take (n, 2) force and point and an (n,)
+    moment about z, 3-D models (n, 3) each."""
     segment: str
-    force: np.ndarray            # (n, 2) N, world frame
-    point: np.ndarray            # (n, 2) m, world frame
-    moment: np.ndarray = None    # (n,) N m free moment about z (None = 0)
+    force: np.ndarray            # (n, 2) or (n, 3) N, world frame
+    point: np.ndarray            # (n, 2) or (n, 3) m, world frame
+    moment: np.ndarray = None    # (n,) N m about z, or (n, 3) N m, world frame (None = 0)
 
 
-def _rotation_t(angle, vector):
-    c, s = ca.cos(angle), ca.sin(angle)
-    return ca.vertcat(c * vector[0] + s * vector[1], -s * vector[0] + c * vector[1])
+def _load_layout(model):
+    """(rows of a force and of a point, rows of a moment) of the model's algebra."""
+    space = model.algebra.SPACE
+    return space, 1 if space == 2 else 3
 
 
 def inverse_dynamics_function(model, segments=()):
-    """CasADi Function (q, qd, qdd, loads) -> tau; loads = [fx, fy, px, py, mz] per segment (world)."""
+    """CasADi Function (q, qd, qdd, loads) -> tau; loads = [force, point, moment] per segment in
+    the world frame ([fx, fy, px, py, mz] planar, [f (3), p (3), m (3)] in 3-D)."""
     q, qd, qdd = (ca.SX.sym(name, model.nq) for name in ("q", "qd", "qdd"))
-    loads = ca.SX.sym("loads", 5 * len(segments))
+    space, moment_rows = _load_layout(model)
+    width = 2 * space + moment_rows
+    loads = ca.SX.sym("loads", width * len(segments))
+    kinematics = Kinematics(model, q)
     point_forces, moments = [], []
     for k, segment in enumerate(segments):
-        force, point, moment = loads[5 * k: 5 * k + 2], loads[5 * k + 2: 5 * k + 4], loads[5 * k + 4]
-        origin, angle = model.segment_pose(segment, q)
-        point_forces.append((segment, _rotation_t(angle, point - origin), force))
+        block = loads[width * k: width * (k + 1)]
+        force, point, moment = block[:space], block[space: 2 * space], block[2 * space:]
+        point_forces.append((segment, kinematics.to_local(segment, point), force))
         moments.append((segment, moment))
     tau = model.inverse_dynamics(q, qd, qdd, point_forces, moments)
     return ca.Function("inverse_dynamics_with_loads", [q, qd, qdd, loads], [tau])
+
+
+def _packed_load(load, n, space, moment_rows):
+    """(n, 2 space + moment_rows) columns [force, point, moment] of a load; DataError on bad data."""
+    try:
+        moment = np.zeros((n, moment_rows)) if load.moment is None else \
+            np.asarray(load.moment, float).reshape(n, moment_rows)
+        block = np.column_stack([np.asarray(load.force, float).reshape(n, space),
+                                 np.asarray(load.point, float).reshape(n, space), moment])
+    except ValueError:
+        raise DataError(f"generalized_inverse_dynamics: load on '{load.segment}' needs force and "
+                        f"point of shape ({n}, {space}) and a moment of {n} x {moment_rows} values, "
+                        f"got {np.shape(load.force)}, {np.shape(load.point)}, "
+                        f"{np.shape(load.moment)}") from None
+    if not np.all(np.isfinite(block)):
+        raise DataError(f"generalized_inverse_dynamics: load on '{load.segment}' is not finite")
+    return block
 
 
 def generalized_inverse_dynamics(model, q, qd, qdd, loads=()):
@@ -53,14 +78,8 @@ def generalized_inverse_dynamics(model, q, qd, qdd, loads=()):
         if array.shape != (n, model.nq) or not np.all(np.isfinite(array)):
             raise DataError(f"generalized_inverse_dynamics: {name} must be finite with shape ({n}, "
                             f"{model.nq}) (frames x {model.coordinate_names}), got {array.shape}")
-    columns = []
-    for load in loads:
-        moment = np.zeros(n) if load.moment is None else np.asarray(load.moment, float).reshape(n)
-        block = np.column_stack([np.asarray(load.force, float).reshape(n, 2),
-                                 np.asarray(load.point, float).reshape(n, 2), moment])
-        if not np.all(np.isfinite(block)):
-            raise DataError(f"generalized_inverse_dynamics: load on '{load.segment}' is not finite")
-        columns.append(block)
+    layout = _load_layout(model)
+    columns = [_packed_load(load, n, *layout) for load in loads]
     packed = np.hstack(columns) if columns else np.zeros((n, 0))
     function = inverse_dynamics_function(model, [load.segment for load in loads]).map(n)
     return np.array(function(q.T, qd.T, qdd.T, packed.T)).T
