@@ -162,7 +162,10 @@ def read_sto(path, max_gap=DEFAULT_MAX_GAP_S, in_degrees=None):
         raise DataError(f"{source}: first column label is '{labels[0] if labels else ''}', expected 'time'")
     labels, renamed = _unique_labels(labels, source)
     declared = _header_int(header, ("nColumns", "datacolumns"), source)
-    if declared is not None and declared != len(labels):
+    # OpenSim 4 writes an OpenSimVersion line and reads the columns from the label line; its
+    # nColumns can be stale (Moco's 3-D coordinates.sto declares 40 for 32 columns). The label
+    # line and every row must still agree (_numeric_rows).
+    if declared is not None and declared != len(labels) and "OpenSimVersion" not in header:
         raise DataError(f"{source}: header declares {declared} columns but the label line has "
                         f"{len(labels)}")
     values = _numeric_rows(lines[label_index + 1:], label_index + 2, len(labels), labels, source)
