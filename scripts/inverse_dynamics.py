@@ -1,11 +1,18 @@
 #!/usr/bin/env python
-"""Inverse dynamics of a treadmill trial, averaged over its gait cycles.
+"""Inverse dynamics of a treadmill trial averaged over its gait cycles, or of any OpenSim model.
 
-Writes DIR/inverse_dynamics.csv (time, cycle_percent, right hip/knee/ankle angles in degrees,
+Default (no --model): writes DIR/inverse_dynamics.csv (time, cycle_percent, right hip/knee/ankle angles in degrees,
 link-segment moments in N m/kg, powers in W/kg, intersegmental joint forces in N/kg with SDs
 across cycles, and joint reaction forces including muscle forces in N/kg from static
 optimization on the gait model) and DIR/inverse_dynamics.png (against % gait cycle).
 Default data: the embedded trial.
+
+With --model M.osim --coordinates C.sto [--external-loads L.xml] [--path-set SET.xml]
+[--lowpass HZ], as OpenSim's inverse dynamics tool: DIR/inverse_dynamics.sto (OpenSim's columns
+<coordinate>_moment in N m and <coordinate>_force in N, the model's independent coordinates),
+DIR/inverse_dynamics.csv (the same, the leg moments per body mass in clinical signs and the
+% gait cycle of each foot) and DIR/inverse_dynamics.png (the leg moments of both legs per body
+mass); prints the pelvis residuals and the peak leg moments as JSON.
 """
 import argparse
 import json
@@ -20,12 +27,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 from problems.errors import DataError  # noqa: E402
 from problems.gait import cli  # noqa: E402
 from problems.gait.analysis import inverse_dynamics, joint_reactions, trial  # noqa: E402
+from problems.gait.analysis.model_inverse_dynamics import motion_inverse_dynamics  # noqa: E402
 from problems.gait.analysis.static_optimization import solve_static_optimization  # noqa: E402
 from problems.gait.data import dataset  # noqa: E402
 from problems.gait.data.raw_trial import read_raw_trial  # noqa: E402
 from problems.musculoskeletal import gait_model  # noqa: E402
 from collocation.files import save_figure, write_atomic  # noqa: E402
 from problems.gait.data.validation import GapWarning  # noqa: E402
+from problems.gait.results.inverse_dynamics_files import write_model_inverse_dynamics  # noqa: E402
+from problems.musculoskeletal.osim import load_osim  # noqa: E402
 
 JOINTS = (("hip", "hip_flexion_r"), ("knee", "knee_flexion_r"), ("ankle", "ankle_dorsiflexion_r"))
 HEADER = """# Link-segment inverse dynamics (Winter 2009), right leg, mean of {cycles} gait cycles
@@ -89,8 +99,10 @@ def plot(mean, sd, path):
     plt.close(figure)
 
 
-@cli.command
-def main(argv=None):
+MODEL_OPTIONS = ("coordinates", "external_loads", "path_set", "lowpass")
+
+
+def parse_arguments(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", default=str(dataset.default_raw_trial_path()),
                         help="raw trial file (layout of data/gait_trial/rawdata.txt; default: the "
@@ -99,9 +111,38 @@ def main(argv=None):
                         help=f"kg (default {dataset.BODY_MASS_KG:g}, the embedded trial's subject)")
     parser.add_argument("--cutoff", type=cli.positive_float, default=trial.CUTOFF_HZ,
                         help=f"low-pass cutoff in Hz (default {trial.CUTOFF_HZ:g})")
+    parser.add_argument("--model", help="an OpenSim .osim model: inverse dynamics of --coordinates")
+    parser.add_argument("--coordinates", help="with --model: coordinates .sto/.mot (e.g. inverse kinematics)")
+    parser.add_argument("--external-loads", help="with --model: OpenSim ExternalLoads .xml (and the data "
+                                                 "file it names)")
+    parser.add_argument("--path-set", help="with --model: a FunctionBasedPathSet .xml for the model's "
+                                           "muscle paths (needed when paths have wrap objects)")
+    parser.add_argument("--lowpass", type=cli.positive_float,
+                        help="with --model: low-pass cutoff (Hz) for the coordinates (default: none)")
     parser.add_argument("--out", required=True, help="output directory")
     args = parser.parse_args(argv)
-    outputs = cli.OutputDirectory(args.out)
+    given = [f"--{o.replace('_', '-')}" for o in MODEL_OPTIONS if getattr(args, o) is not None]
+    if args.model is None and given:
+        parser.error(f"{', '.join(given)} need --model")
+    if args.model is not None and args.coordinates is None:
+        parser.error("--model needs --coordinates")
+    return args
+
+
+def model_inverse_dynamics(args, outputs):
+    """OpenSim's inverse dynamics tool on any model; the summary printed as JSON."""
+    model = load_osim(args.model, dimension=3, path_set=args.path_set)
+    result = motion_inverse_dynamics(model, args.coordinates, args.external_loads, args.lowpass)
+    sources = {"coordinates": args.coordinates, "loads": args.external_loads or "none",
+               "lowpass": "none" if args.lowpass is None else f"{args.lowpass:g} Hz"}
+    summary = write_model_inverse_dynamics(model, result, outputs.path, sources)
+    outputs.finish()
+    print(json.dumps(summary, indent=1))
+    return cli.CONVERGED
+
+
+def trial_inverse_dynamics(args, outputs):
+    """Link-segment inverse dynamics of the raw trial, averaged over its cycles; JSON summary."""
     out = outputs.path
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GapWarning)
@@ -129,6 +170,14 @@ def main(argv=None):
                       "stance_percent": round(100 * float(stance), 2),
                       "peak_knee_reaction_N_per_kg": round(float(-table["knee_reaction_y_r"].min()), 2)}, indent=1))
     return cli.CONVERGED
+
+
+@cli.command
+def main(argv=None):
+    args = parse_arguments(argv)
+    outputs = cli.OutputDirectory(args.out)
+    run = trial_inverse_dynamics if args.model is None else model_inverse_dynamics
+    return run(args, outputs)
 
 
 if __name__ == "__main__":

@@ -200,3 +200,19 @@ def test_a_welded_body_has_no_frame_of_its_own(tmp_path):
     with pytest.raises(DataError, match=r"force_expressed_in_body 'pelvis_marker_plate' is welded into "
                                         r"segment 'pelvis'"):
         motion_inverse_dynamics(model, coordinates, loads)
+
+
+def test_script_options_need_each_other(tmp_path, capsys):
+    from test_dataset import load_script
+    main = load_script("inverse_dynamics").main
+    for argv, says in [(["--coordinates", "c.sto"], "--coordinates need --model"),
+                       (["--lowpass", "6", "--path-set", "p.xml"], "--path-set, --lowpass need --model"),
+                       (["--model", "m.osim"], "--model needs --coordinates"),
+                       (["--model", "m.osim", "--coordinates", "c.sto", "--lowpass", "0"],
+                        "--lowpass: expected a positive")]:
+        with pytest.raises(SystemExit) as info:
+            main(argv + ["--out", str(tmp_path / "out")])
+        assert info.value.code == 2 and says in capsys.readouterr().err
+    assert main(["--model", str(tmp_path / "none.osim"), "--coordinates", "c.sto",
+                 "--out", str(tmp_path / "out")]) == 2
+    assert "none.osim" in capsys.readouterr().err and not (tmp_path / "out").exists()
