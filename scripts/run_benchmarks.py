@@ -34,10 +34,15 @@ def _field(row, key, spec=""):
 
 def _line(row):
     if row.get("report") == "model":
-        return (f"model {row['variant']:4s} {row['nodes']} nodes: residual {row['residual_instructions']} "
-                f"instructions, {row['residual_per_node_us']:.1f} us/node; Jacobian "
-                f"{row['jacobian_instructions']} instructions ({row['jacobian_nnz']} nnz), "
-                f"{row['jacobian_per_node_us']:.1f} us/node")
+        target = "" if "meets_target" not in row else \
+            f" (target <= {row['target_function_build_s']:g} s: {'met' if row['meets_target'] else 'MISSED'})"
+        return (f"model {row['variant']:10s} nq={row['nq']} nm={row['nm']} {row['nodes']} nodes: residual "
+                f"{row['residual_instructions']} instructions, {row['residual_per_node_us']:.1f} us/node; "
+                f"Jacobian {row['jacobian_instructions']} instructions ({row['jacobian_nnz']} nnz), "
+                f"{row['jacobian_per_node_us']:.1f} us/node; Lagrangian Hessian "
+                f"{row['hessian_instructions']} instructions ({row['hessian_nnz']} nnz), "
+                f"{row['hessian_per_node_us']:.1f} us/node; functions built in "
+                f"{row['function_build_s']:.2f} s{target}")
     text = (f"{_field(row, 'problem'):28s} {_field(row, 'scheme'):16s} {_field(row, 'intervals'):>5s} "
             f"J={_field(row, 'objective', '.7g'):12s} rel_err={_field(row, 'rel_error', '.2e'):9s} "
             f"{'ok  ' if row.get('success') else 'FAIL'} it={_field(row, 'iterations'):>4s} "

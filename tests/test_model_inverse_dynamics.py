@@ -216,3 +216,14 @@ def test_script_options_need_each_other(tmp_path, capsys):
     assert main(["--model", str(tmp_path / "none.osim"), "--coordinates", "c.sto",
                  "--out", str(tmp_path / "out")]) == 2
     assert "none.osim" in capsys.readouterr().err and not (tmp_path / "out").exists()
+
+
+def test_cycle_percent_between_and_beyond_the_heel_strikes():
+    from problems.gait.data.events import GaitEvents
+    events = {"r": GaitEvents(np.array([1.0, 2.0]), np.array([1.6])),
+              "l": GaitEvents(np.array([1.5]), np.array([1.1]))}
+    time = np.array([0.5, 1.0, 1.25, 1.5, 2.0, 2.6])
+    percent = gait_kinetics.cycle_percent(time, events)
+    np.testing.assert_allclose(percent["r"], [50, 0, 25, 50, 0, 60])
+    np.testing.assert_allclose(percent["l"], [0, 50, 75, 0, 50, 10])
+    assert gait_kinetics.cycle_percent(time, {"l": events["l"]}) == {"r": None, "l": None}

@@ -120,48 +120,72 @@ def _time(fun, args):
     return (time.perf_counter() - start) / REPEATS
 
 
-def _measure(node, jacobian, nodes, args, options):
+def _mapped(function, nodes, options):
+    """`function` mapped over `nodes`: on casadi's SX virtual machine, or (options) compiled."""
+    if not options:
+        return function.map(nodes)
+    symbols = function.sx_in()
+    return ca.Function(f"{function.name()}_c", symbols, function.call(symbols), options).map(nodes)
+
+
+def _measure(functions, nodes, options):
+    """Preparation time and evaluation time (total and per node) of each function over `nodes`
+    (functions: name -> (Function, its input arrays))."""
     start = time.perf_counter()
-    mapped = node.map(nodes).expand() if not options else \
-        ca.Function("node_map", [node.sx_in(0), node.sx_in(1)], [node(node.sx_in(0), node.sx_in(1))],
-                    options).map(nodes)
-    mapped_jac = jacobian.map(nodes) if not options else \
-        ca.Function("jac_map", [jacobian.sx_in(0), jacobian.sx_in(1)],
-                    [jacobian(jacobian.sx_in(0), jacobian.sx_in(1))], options).map(nodes)
-    prepare_s = time.perf_counter() - start
-    residual_s, jacobian_s = _time(mapped, args), _time(mapped_jac, args)
-    return {"prepare_s": prepare_s, "residual_s": residual_s, "jacobian_s": jacobian_s,
-            "residual_per_node_us": 1e6 * residual_s / nodes,
-            "jacobian_per_node_us": 1e6 * jacobian_s / nodes}
+    mapped = {name: _mapped(function, nodes, options) for name, (function, _) in functions.items()}
+    result = {"prepare_s": time.perf_counter() - start}
+    for name, (_, inputs) in functions.items():
+        seconds = _time(mapped[name], inputs)
+        result[f"{name}_s"], result[f"{name}_per_node_us"] = seconds, 1e6 * seconds / nodes
+    return result
+
+
+def derivative_functions(node):
+    """(Jacobian of the residual with respect to [x, u], Hessian of the Lagrangian lam' r with
+    respect to [x, u]: what Ipopt asks of a collocation point), with their build times."""
+    x, u = node.sx_in(0), node.sx_in(1)
+    z, residual = ca.vertcat(x, u), node(x, u)
+    lam = ca.SX.sym("lam", residual.numel())
+    start = time.perf_counter()
+    jacobian = ca.Function("node_jac", [x, u], [ca.jacobian(residual, z)])
+    jacobian_s = time.perf_counter() - start
+    hessian = ca.Function("node_hess", [x, u, lam], [ca.hessian(ca.dot(lam, residual), z)[0]])
+    return jacobian, hessian, jacobian_s, time.perf_counter() - start - jacobian_s
 
 
 def run(nodes=100, jit=False, build=gait_model):
-    """Benchmark dict: build time, graph sizes, evaluation times over ``nodes`` (SX virtual
-    machine, and JIT-compiled C with gcc -O1 when ``jit``) of the model ``build()`` makes."""
+    """Benchmark dict: build times, graph sizes, evaluation times over ``nodes`` (SX virtual
+    machine, and JIT-compiled C with gcc -O1 when ``jit``) of the residual, its Jacobian and the
+    Hessian of its Lagrangian, for the model ``build()`` makes."""
     start = time.perf_counter()
     model = build()
     model_s = time.perf_counter() - start
     start = time.perf_counter()
     node = node_function(model)
-    x, u = node.sx_in(0), node.sx_in(1)
-    residual = node(x, u)
-    jacobian = ca.Function("node_jac", [x, u], [ca.jacobian(residual, ca.vertcat(x, u))])
-    build_s = time.perf_counter() - start
-    args = _sample_inputs(model, nodes, np.random.default_rng(0))
+    residual_s = time.perf_counter() - start
+    jacobian, hessian, jacobian_s, hessian_s = derivative_functions(node)
+    x, u = _sample_inputs(model, nodes, np.random.default_rng(0))
+    lam = np.random.default_rng(1).normal(size=(node.nnz_out(0), nodes))
+    functions = {"residual": (node, (x, u)), "jacobian": (jacobian, (x, u)),
+                 "hessian": (hessian, (x, u, lam))}
     result = {
         "suite": "model", "model": model.name, "nodes": nodes, "nq": model.nq, "nm": model.nm,
-        "model_build_s": model_s, "function_build_s": build_s,
-        "residual_outputs": int(residual.numel()), "inputs": int(x.numel() + u.numel()),
+        "contacts": len(model.contacts), "model_build_s": model_s,
+        "residual_build_s": residual_s, "jacobian_build_s": jacobian_s, "hessian_build_s": hessian_s,
+        "function_build_s": residual_s + jacobian_s + hessian_s,
+        "residual_outputs": int(node.nnz_out(0)), "inputs": int(node.nnz_in(0) + node.nnz_in(1)),
         "residual_instructions": int(node.n_instructions()),
         "residual_nodes": int(node.n_nodes()),
         "jacobian_instructions": int(jacobian.n_instructions()),
         "jacobian_nnz": int(jacobian.sparsity_out(0).nnz()),
-        "sx": _measure(node, jacobian, nodes, args, {}),
+        "hessian_instructions": int(hessian.n_instructions()),
+        "hessian_nnz": int(hessian.sparsity_out(0).nnz()),
+        "sx": _measure(functions, nodes, {}),
     }
     if jit:
         options = {"jit": True, "compiler": "shell",
                    "jit_options": {"flags": ["-O1"], "verbose": False}}
-        result["jit"] = _measure(node, jacobian, nodes, args, options)
+        result["jit"] = _measure(functions, nodes, options)
     return result
 
 

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from problems.gait.data.events import gait_events
+from problems.gait.data.external_loads import GROUND
 
 #: (coordinate prefix, clinical name) of the leg moments; coordinates are <prefix>_<side>
 LEG_MOMENTS = (("hip_flexion", "hip flexion"), ("hip_adduction", "hip adduction"),
@@ -75,22 +76,47 @@ def floating_base_residuals(model, result) -> dict:
     return out
 
 
-def foot_events(result) -> dict:
-    """side -> GaitEvents from the vertical (y) force of the loads on that side's segments
-    (names ending _r / _l)."""
-    events = {}
+def _vertical_forces(result) -> dict:
+    """side -> (time, vertical force) of the loads on that side's bodies (names ending _r / _l):
+    the data over its whole time range for forces given in ground (a ground-reaction file), else
+    the force turned into ground over the motion's frames."""
+    signals = {}
     for side in SIDES:
+        given = [f for f in result.external.forces if f.applied_to_body.endswith(f"_{side}")] \
+            if result.external is not None else []
+        if given and all(f.force_expressed_in_body == GROUND and f.force is not None for f in given):
+            signals[side] = (result.external.time, np.sum([f.force[:, 1] for f in given], axis=0))
+            continue
         vertical = [load.force[:, 1] for load in result.loads if load.segment.endswith(f"_{side}")]
         if vertical:
-            events[side] = gait_events(result.time, np.sum(vertical, axis=0))
-    return events
+            signals[side] = (result.time, np.sum(vertical, axis=0))
+    return signals
 
 
-def cycle_percent(time, events) -> np.ndarray | None:
-    """% of the first complete gait cycle (NaN outside it), or None without one."""
-    strikes = events.heel_strikes if events is not None else ()
-    if len(strikes) < 2:
-        return None
-    start, stop = strikes[0], strikes[1]
-    percent = 100.0 * (np.asarray(time) - start) / (stop - start)
-    return np.where((percent >= 0) & (percent <= 100), percent, np.nan)
+def foot_events(result) -> dict:
+    """side -> GaitEvents of the foot's vertical ground reaction (see _vertical_forces)."""
+    return {side: gait_events(t, force) for side, (t, force) in _vertical_forces(result).items()}
+
+
+def cycle_percent(time, events: dict) -> dict:
+    """side -> % gait cycle at `time` (None without a heel strike of that side or without one
+    complete cycle of either side): between two heel strikes of the side the share of that
+    cycle; before the first and after the last, cycles of the median stride time of all sides."""
+    time = np.asarray(time, float)
+    strides = [np.diff(e.heel_strikes) for e in events.values() if len(e.heel_strikes) >= 2]
+    if not strides:
+        return {side: None for side in SIDES}
+    stride = float(np.median(np.concatenate(strides)))
+    out = {}
+    for side in SIDES:
+        strikes = events[side].heel_strikes if side in events else ()
+        if len(strikes) == 0:
+            out[side] = None
+            continue
+        before = int(np.ceil(max(0.0, strikes[0] - time[0]) / stride)) + 1
+        after = int(np.ceil(max(0.0, time[-1] - strikes[-1]) / stride)) + 1
+        grid = np.concatenate([strikes[0] - stride * np.arange(before, 0, -1), strikes,
+                               strikes[-1] + stride * np.arange(1, after + 1)])
+        k = np.searchsorted(grid, time, side="right") - 1
+        out[side] = 100.0 * (time - grid[k]) / (grid[k + 1] - grid[k])
+    return out

@@ -23,7 +23,7 @@ from problems.errors import DataError
 from problems.gait.analysis.inverse_dynamics import generalized_inverse_dynamics
 from problems.gait.analysis.model_loads import model_loads
 from problems.gait.data import io
-from problems.gait.data.external_loads import read_external_loads
+from problems.gait.data.external_loads import ExternalLoads, read_external_loads
 from problems.gait.data.reduction import derivative, lowpass
 
 MIN_FRAMES = 4      # finite differences of second order need four samples
@@ -95,6 +95,7 @@ class MotionInverseDynamics:
     forces: pd.DataFrame           # time and OpenSim's <coordinate>_moment / _force columns
     loads: list                    # ExternalLoad, world frame
     defaulted: list                # coordinates the file lacks (held at their default)
+    external: ExternalLoads | None = None     # the loads as read
 
 
 def motion_inverse_dynamics(model, coordinates, external_loads=None, lowpass_hz=None):
@@ -109,9 +110,10 @@ def motion_inverse_dynamics(model, coordinates, external_loads=None, lowpass_hz=
         except DataError as error:
             raise DataError(f"{coordinates}: {error}") from None
     qd, qdd = derivative(q, time), derivative(q, time, 2)
-    loads = [] if external_loads is None else model_loads(model, read_external_loads(external_loads), time, q)
+    external = None if external_loads is None else read_external_loads(external_loads)
+    loads = [] if external is None else model_loads(model, external, time, q)
     tau = generalized_inverse_dynamics(model, q, qd, qdd, loads)
     columns = [generalized_force_column(model, name) for name in model.coordinate_names]
     forces = pd.DataFrame(tau, columns=columns)
     forces.insert(0, "time", time)
-    return MotionInverseDynamics(time, q, qd, qdd, forces, loads, defaulted)
+    return MotionInverseDynamics(time, q, qd, qdd, forces, loads, defaulted, external)
