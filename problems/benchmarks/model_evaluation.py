@@ -7,11 +7,17 @@ mapped over ``nodes`` points with ``Function.map`` and evaluated with its Jacobi
 expands the mapped function to one SX graph on casadi's virtual machine (what ``nlpsol`` with
 ``expand`` evaluates), variant "jit" compiles the node function to C (gcc -O1) and maps it.
 Rows "3d-sx" and "3d-jit" time the same on :func:`spatial_gait_model`, the planar model lifted
-into 3-D (18 coordinates) on the spatial algebra.
+into 3-D (18 coordinates) on the spatial algebra; rows "osim3d-sx" and "osim3d-jit" on Moco's
+3-D walking model (:func:`moco_3d_model`: 33 coordinates, 31 independent, 80 muscles, 12 contact
+spheres), when the shared OpenSim data is there, with the issue's target for building its node
+functions (residual, Jacobian, Lagrangian Hessian). Each row also times the Hessian of the
+Lagrangian lam' r, what Ipopt's exact Hessian evaluates at every collocation point.
 """
 import copy
 import time
+import warnings
 from dataclasses import replace
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -21,6 +27,8 @@ from problems.musculoskeletal import (Coordinate, CustomJoint, Frame, Model, Mus
 from problems.musculoskeletal.splines import LinearFunction
 
 REPEATS = 20
+DATA_3D = Path(__file__).resolve().parents[3] / "shared" / "data" / "opensim" / "moco_3d_walking"
+FUNCTION_BUILD_TARGET_S = 10.0   # issue 12: the 3-D model's per-point functions and derivatives
 HIP_Z = 0.08555243     # m, hip_r location_in_parent z of gait10dof18musc_subject01.osim (OpenSim)
 # principal moments (x, y, z) of a 3-D segment as multiples of the planar I_zz: illustrative values
 # for timing, not anatomical data
@@ -99,6 +107,25 @@ def spatial_gait_model():
                      for k, dz in enumerate(offsets)]
     return Model(segments, _spatial_joints(planar), muscles, contacts, planar.passive,
                  name="gait18dof18musc_3d")
+
+
+def moco_3d_model(data_dir=DATA_3D):
+    """subject_walk_scaled.osim as Moco's example3DWalking builds it: function-based muscle paths,
+    the contact spheres (raised as Moco raises them) and the expression-based passive moments."""
+    from problems.musculoskeletal.osim import OsimImportWarning, load_osim
+    from problems.musculoskeletal.osim.component_sets import MOCO_3D_SPHERE_LIFT
+
+    folder = Path(data_dir)
+    sets = {kind: folder / f"subject_walk_scaled_{kind}.xml" for kind in
+            ("FunctionBasedPathSet", "ContactForceSet", "ContactGeometrySet",
+             "ExpressionBasedCoordinateForceSet")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OsimImportWarning)
+        return load_osim(folder / "subject_walk_scaled.osim", dimension=3,
+                         path_set=sets["FunctionBasedPathSet"],
+                         force_sets=(sets["ContactForceSet"], sets["ExpressionBasedCoordinateForceSet"]),
+                         contact_geometry_sets=(sets["ContactGeometrySet"],),
+                         sphere_lift=MOCO_3D_SPHERE_LIFT)
 
 
 def _sample_inputs(model, nodes, rng):
@@ -189,18 +216,28 @@ def run(nodes=100, jit=False, build=gait_model):
     return result
 
 
+def _models():
+    """(row prefix, model builder, function-build target in s or None) of the benchmark."""
+    models = [("", gait_model, None), ("3d-", spatial_gait_model, None)]
+    if DATA_3D.is_dir():
+        models.append(("osim3d-", moco_3d_model, FUNCTION_BUILD_TARGET_S))
+    return models
+
+
 def rows(quick=False):
     """Flat benchmark rows (one per model and evaluation variant) for tabular reports; ``quick``:
     20 nodes, no code generation."""
     out = []
-    for prefix, build in (("", gait_model), ("3d-", spatial_gait_model)):
+    for prefix, build, target in _models():
         result = run(nodes=20 if quick else 100, jit=not quick, build=build)
         common = {k: v for k, v in result.items() if not isinstance(v, dict)}
+        if target is not None:
+            common.update(target_function_build_s=target,
+                          meets_target=bool(result["function_build_s"] <= target))
         out += [{"report": "model", "variant": prefix + variant, **common, **result[variant]}
                 for variant in ("sx", "jit") if variant in result]
     return out
 
-
 if __name__ == "__main__":
     import json
-    print(json.dumps([run(jit=True), run(jit=True, build=spatial_gait_model)], indent=2))
+    print(json.dumps([run(jit=True, build=build) for _, build, _ in _models()], indent=2))
