@@ -104,7 +104,7 @@ def test_pelvis_residual_force_is_the_whole_body_momentum_balance(model):
     weight = model.body_mass * model.gravity
     inner = slice(2, -2)
     assert np.abs(residual[inner]).max() > 0.01 * weight                  # not trivially zero
-    np.testing.assert_allclose(residual[inner], needed[inner], atol=2e-3 * weight)
+    np.testing.assert_allclose(residual[inner], needed[inner], atol=1e-4 * weight)   # measured 5e-6
 
 
 def test_residuals_within_the_guidelines(script_run):

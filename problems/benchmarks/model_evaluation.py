@@ -3,9 +3,10 @@
 One node function holds everything a collocation point of a muscle-driven tracking problem needs
 from the model: the multibody residual ID(q, qd, qdd) - contact - passive - muscle moments - tau,
 the De Groote compliant-tendon equilibrium of the 18 muscles and their activation dynamics. It is
-mapped over ``nodes`` points with ``Function.map`` and evaluated with its Jacobian: variant "sx"
-expands the mapped function to one SX graph on casadi's virtual machine (what ``nlpsol`` with
-``expand`` evaluates), variant "jit" compiles the node function to C (gcc -O1) and maps it.
+mapped over ``nodes`` points with ``Function.map`` and evaluated with its Jacobian and the
+Hessian of its Lagrangian: variant "sx" on casadi's SX virtual machine, variant "jit" from C
+compiled as the solver's ``jit=True`` compiles its per-point functions
+(:func:`collocation.codegen.compile_functions`: one generated file, gcc -O1).
 Rows "3d-sx" and "3d-jit" time the same on :func:`spatial_gait_model`, the planar model lifted
 into 3-D (18 coordinates) on the spatial algebra; rows "osim3d-sx" and "osim3d-jit" on Moco's
 3-D walking model (:func:`moco_3d_model`: 33 coordinates, 31 independent, 80 muscles, 12 contact
@@ -13,7 +14,10 @@ spheres), when the shared OpenSim data is there, with the issue's target for bui
 functions (residual, Jacobian, Lagrangian Hessian). Each row also times the Hessian of the
 Lagrangian lam' r, what Ipopt's exact Hessian evaluates at every collocation point.
 """
+import contextlib
 import copy
+import os
+import tempfile
 import time
 import warnings
 from dataclasses import replace
@@ -22,6 +26,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from collocation.codegen import compile_functions
 from problems.musculoskeletal import (Coordinate, CustomJoint, Frame, Model, MusclePath, PinJoint,
                                       Segment, TransformAxis, gait_model)
 from problems.musculoskeletal.splines import LinearFunction
@@ -147,24 +152,35 @@ def _time(fun, args):
     return (time.perf_counter() - start) / REPEATS
 
 
-def _mapped(function, nodes, options):
-    """`function` mapped over `nodes`: on casadi's SX virtual machine, or (options) compiled."""
-    if not options:
-        return function.map(nodes)
-    symbols = function.sx_in()
-    return ca.Function(f"{function.name()}_c", symbols, function.call(symbols), options).map(nodes)
-
-
-def _measure(functions, nodes, options):
-    """Preparation time and evaluation time (total and per node) of each function over `nodes`
-    (functions: name -> (Function, its input arrays))."""
+def _measure(functions, nodes, jit):
+    """Preparation time (with ``jit``: C code generation and gcc, as ``solve(..., jit=True)``
+    compiles its per-point functions, in a fresh cache) and evaluation time, total and per node,
+    of each function mapped over `nodes` (functions: name -> (Function, its input arrays))."""
     start = time.perf_counter()
-    mapped = {name: _mapped(function, nodes, options) for name, (function, _) in functions.items()}
+    evaluated = [function for function, _ in functions.values()]
+    if jit:
+        with tempfile.TemporaryDirectory() as cache, _cache_directory(cache):
+            evaluated = compile_functions(evaluated)
+    mapped = dict(zip(functions, (function.map(nodes) for function in evaluated)))
     result = {"prepare_s": time.perf_counter() - start}
     for name, (_, inputs) in functions.items():
         seconds = _time(mapped[name], inputs)
         result[f"{name}_s"], result[f"{name}_per_node_us"] = seconds, 1e6 * seconds / nodes
     return result
+
+
+@contextlib.contextmanager
+def _cache_directory(path):
+    """COLLOCATION_CACHE set to `path` for the duration."""
+    previous = os.environ.get("COLLOCATION_CACHE")
+    os.environ["COLLOCATION_CACHE"] = path
+    try:
+        yield
+    finally:
+        if previous is None:
+            os.environ.pop("COLLOCATION_CACHE", None)
+        else:
+            os.environ["COLLOCATION_CACHE"] = previous
 
 
 def derivative_functions(node):
@@ -207,12 +223,10 @@ def run(nodes=100, jit=False, build=gait_model):
         "jacobian_nnz": int(jacobian.sparsity_out(0).nnz()),
         "hessian_instructions": int(hessian.n_instructions()),
         "hessian_nnz": int(hessian.sparsity_out(0).nnz()),
-        "sx": _measure(functions, nodes, {}),
+        "sx": _measure(functions, nodes, jit=False),
     }
     if jit:
-        options = {"jit": True, "compiler": "shell",
-                   "jit_options": {"flags": ["-O1"], "verbose": False}}
-        result["jit"] = _measure(functions, nodes, options)
+        result["jit"] = _measure(functions, nodes, jit=True)
     return result
 
 
