@@ -227,3 +227,23 @@ def test_cycle_percent_between_and_beyond_the_heel_strikes():
     np.testing.assert_allclose(percent["r"], [50, 0, 25, 50, 0, 60])
     np.testing.assert_allclose(percent["l"], [0, 50, 75, 0, 50, 10])
     assert gait_kinetics.cycle_percent(time, {"l": events["l"]}) == {"r": None, "l": None}
+
+
+def test_model_benchmark_derivatives_and_their_compiled_code(tmp_path, monkeypatch):
+    """The benchmark's Lagrangian Hessian is the derivative of J(z)' lam (central differences),
+    and the gcc-compiled functions evaluate as casadi's virtual machine does."""
+    from problems.benchmarks import model_evaluation
+    node = model_evaluation.node_function(free_body())
+    jacobian, hessian, _, _ = model_evaluation.derivative_functions(node)
+    rng = np.random.default_rng(3)
+    nx, nu = node.nnz_in(0), node.nnz_in(1)
+    x, u, lam = rng.uniform(-1, 1, nx), rng.uniform(-1, 1, nu), rng.normal(size=node.nnz_out(0))
+    gradient = lambda z: np.array(jacobian(z[:nx], z[nx:])).T @ lam       # noqa: E731
+    z, h = np.concatenate([x, u]), 1e-6
+    numeric = np.column_stack([(gradient(z + h * e) - gradient(z - h * e)) / (2 * h) for e in np.eye(z.size)])
+    analytic = np.array(hessian(x, u, lam))
+    np.testing.assert_allclose(analytic, numeric, atol=1e-6 * np.abs(analytic).max())
+    monkeypatch.setenv("COLLOCATION_CACHE", str(tmp_path))
+    compiled = model_evaluation.compile_functions([node, jacobian, hessian])
+    for plain, fast, args in zip((node, jacobian, hessian), compiled, ((x, u), (x, u), (x, u, lam))):
+        np.testing.assert_allclose(np.array(fast(*args)), np.array(plain(*args)), rtol=1e-12, atol=1e-12)
