@@ -142,6 +142,6 @@ def test_both_legs_alike_over_the_gait_cycle(script_run):
         return np.interp(grid, phase[order], values[order])
     for prefix in ("hip_flexion", "hip_adduction", "knee_angle", "ankle_angle"):
         correlation = np.corrcoef(curve(prefix, "r"), curve(prefix, "l"))[0, 1]
-        assert correlation > 0.9, (prefix, correlation)
+        assert correlation > 0.95, (prefix, correlation)       # measured 0.98-0.999
     peak_phase = grid[np.argmin(curve("ankle_angle", "r"))]
     assert 40 <= peak_phase <= 60
