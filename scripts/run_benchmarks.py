@@ -42,7 +42,8 @@ def _line(row):
                 f"{row['jacobian_per_node_us']:.1f} us/node; Lagrangian Hessian "
                 f"{row['hessian_instructions']} instructions ({row['hessian_nnz']} nnz), "
                 f"{row['hessian_per_node_us']:.1f} us/node; functions built in "
-                f"{row['function_build_s']:.2f} s{target}")
+                f"{row['function_build_s']:.2f} s{target}"
+                + (f", C compiled in {row['prepare_s']:.0f} s" if row["variant"].endswith("jit") else ""))
     text = (f"{_field(row, 'problem'):28s} {_field(row, 'scheme'):16s} {_field(row, 'intervals'):>5s} "
             f"J={_field(row, 'objective', '.7g'):12s} rel_err={_field(row, 'rel_error', '.2e'):9s} "
             f"{'ok  ' if row.get('success') else 'FAIL'} it={_field(row, 'iterations'):>4s} "
