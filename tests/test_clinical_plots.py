@@ -198,3 +198,13 @@ def test_inverse_dynamics_figure_shows_the_measured_trial_in_clinical_signs(tmp_
     x, knee = _curve(figure, "knee flexion", "right")
     assert knee.max() > 50 and x[np.argmax(knee)] > 65
     assert "rawdata.txt" in figure._suptitle.get_text() and (tmp_path / "id.png").stat().st_size > 0
+
+
+def test_mediolateral_grf_is_medial_positive_under_both_feet():
+    """OpenSim's z points right: a push towards the midline is -z under the right foot and +z
+    under the left; both read as medial (+) on the clinical page."""
+    import pandas as pd
+    from problems.gait.results import convention
+    frame = pd.DataFrame({"cycle_percent": [0.0, 50.0], "grf_z_r": [-0.05, -0.02], "grf_z_l": [0.05, 0.02]})
+    right, left = convention.clinical(frame, "r"), convention.clinical(frame, "l")
+    assert list(right["grf_z"]) == list(left["grf_z"]) == [0.05, 0.02]

@@ -34,7 +34,8 @@ def solution_signals(gp: GaitOCP, solution) -> pd.DataFrame:
         columns[f"{c}_power_per_kg"] = net[:, i] * qd[:, i] / gp.body_mass
     for side, reaction in gp.grf.items():
         force = solution.evaluate(reaction.force)
-        columns.update({f"grf_{axis}_{side}": force[:, k] / gp.body_weight for k, axis in enumerate("xy")})
+        columns.update({f"grf_{axis}_{side}": force[:, k] / gp.body_weight
+                        for k, axis in enumerate("xyz"[:force.shape[1]])})
     for block in gp.actuation:
         columns.update({f"act:{m}": a for m, a in block.tables(gp, solution).get("activations", {}).items()})
     return pd.DataFrame(columns)

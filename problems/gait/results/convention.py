@@ -32,12 +32,17 @@ X_LABEL = "% gait cycle"
 @dataclass(frozen=True)
 class Quantity:
     """A clinical signal: `key` (column of clinical tables), axis `label`, `unit`, and the model
-    `column` (``{side}`` replaced by ``r`` / ``l``) it is ``sign`` times."""
+    `column` (``{side}`` replaced by ``r`` / ``l``) it is ``sign`` times (and, if `mirrored`,
+    minus that on the left: a lateral axis points outwards from each side)."""
     key: str
     label: str
     unit: str
     column: str
     sign: float = 1.0
+    mirrored: bool = False
+
+    def side_sign(self, side: str) -> float:
+        return -self.sign if self.mirrored and side == "l" else self.sign
 
     def source(self, side: str) -> str:
         return self.column.format(side=side)
@@ -63,6 +68,8 @@ POWERS = (
 GRF = (
     Quantity("grf_x", "anterior-posterior GRF (anterior +)", "BW", "grf_x_{side}"),
     Quantity("grf_y", "vertical GRF", "BW", "grf_y_{side}"),
+    # OpenSim's z points to the right: medial is -z under the right foot, +z under the left
+    Quantity("grf_z", "mediolateral GRF (medial +)", "BW", "grf_z_{side}", -1.0, mirrored=True),
 )
 KINETICS = MOMENTS + POWERS
 QUANTITIES = {q.key: q for q in KINEMATICS + KINETICS + GRF}
@@ -74,7 +81,7 @@ def clinical(frame: pd.DataFrame, side: str, quantities=tuple(QUANTITIES.values(
     columns = {"cycle_percent": frame["cycle_percent"].to_numpy()}
     for quantity in quantities:
         if quantity.source(side) in frame:
-            columns[quantity.key] = quantity.sign * frame[quantity.source(side)].to_numpy(dtype=float)
+            columns[quantity.key] = quantity.side_sign(side) * frame[quantity.source(side)].to_numpy(dtype=float)
     return pd.DataFrame(columns)
 
 

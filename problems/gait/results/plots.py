@@ -23,7 +23,7 @@ def pyplot():
 
 PAGES = {"kinematics": ("Kinematics", convention.KINEMATICS, 4),
          "kinetics": ("Kinetics: net internal joint moments and powers", convention.KINETICS, 3),
-         "grf": ("Ground reaction forces", convention.GRF, 2),
+         "grf": ("Ground reaction forces", convention.GRF, 3),
          "inverse_dynamics": ("Right leg: angles, net internal joint moments and powers",
                               convention.KINEMATICS[1:] + convention.KINETICS, 3)}
 
@@ -33,6 +33,7 @@ def plot_page(page: str, cycles: dict, toe_off: dict, band: Band | None, path, n
     :func:`problems.gait.results.convention.clinical`) against the grey `band`."""
     title, quantities, columns = PAGES[page]
     quantities = [q for q in quantities if any(q.key in c for c in cycles.values())]
+    columns = max(1, min(columns, len(quantities)))
     plt = pyplot()
     rows = max(1, math.ceil(len(quantities) / columns))
     fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 2.9 * rows + 1.2), squeeze=False)
