@@ -131,7 +131,7 @@ def test_a_short_window_of_the_torque_driven_tracking_converges(base):
                                        model=model, window=(0.6, 0.8))
     gp = build_motion_tracking(model, reference, mw.setup_3d(False))
     solution = solve(gp.ocp, scheme="radau3", intervals=10, guess=tracked_states_guess(gp, reference),
-                     tol=mw.TOLERANCE, ipopt_options={"constr_viol_tol": mw.CONSTRAINT_TOLERANCE})
+                     tol=mw.TOLERANCE, ipopt_options=mw.IPOPT_OPTIONS)
     assert solution.success, solution.status
     q = solution.evaluate(gp.q)
     hip = model.coordinate_names.index("hip_flexion_r")

@@ -67,6 +67,9 @@ RESERVES = {"optimal_force": 500.0, "bound": 1.0}
 ACTIVE_WIDTH_SCALE = 1.5
 TOE_COORDINATES = ("mtp_angle_r", "mtp_angle_l")
 ACTIVATION_GUESS = 0.05             # initial activations and excitations (as the 2-D benchmark)
+# MUMPS without its permuting scaling, as in the 2-D benchmark: measured here, same iterations and
+# optimum, Ipopt's own time 20.0 -> 16.5 s (torque-driven) and 118 -> 80 s (muscle-driven)
+IPOPT_OPTIONS = {"constr_viol_tol": CONSTRAINT_TOLERANCE, "mumps_permuting_scaling": 0}
 
 # Moco's results (the headers of its solution files; example3DWalking.cpp: a 4.7 GHz 12-core /
 # 24-thread desktop)
@@ -151,8 +154,7 @@ def solve_tracking_3d(gp, guess, *, verbose: bool = False, jit: bool = False, ma
     """(Solution, CPU seconds) of one of the example's problems."""
     cpu = time.process_time()
     solution = solve(gp.ocp, scheme="radau3", intervals=INTERVALS, guess=guess, tol=TOLERANCE,
-                     max_iter=max_iter, verbose=verbose, jit=jit,
-                     ipopt_options={"constr_viol_tol": CONSTRAINT_TOLERANCE})
+                     max_iter=max_iter, verbose=verbose, jit=jit, ipopt_options=IPOPT_OPTIONS)
     return solution, time.process_time() - cpu
 
 
