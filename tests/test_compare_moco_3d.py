@@ -11,8 +11,8 @@ import pytest
 from opensim_data import MOCO_3D
 from problems.benchmarks import moco_walking_3d as mw
 from problems.gait.ocp import costs
-from problems.gait.ocp.motion_tracking import (MotionTrackingSetup, build_motion_tracking,
-                                               reference_symbolic, tracked_states_guess)
+from problems.gait.ocp.motion_tracking import (build_motion_tracking, reference_symbolic,
+                                               tracked_states_guess)
 from problems.gait.ocp.reference import reference_from_opensim
 from problems.gait.ocp.warm_start import inverse_dynamics_guess
 from collocation import solve
