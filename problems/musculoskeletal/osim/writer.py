@@ -54,6 +54,11 @@ def _sub(parent, tag, text=None, **attributes):
     return element
 
 
+def _set(root, tag: str):
+    """The <objects> of a new <tag name="tag in lower case"> (OpenSim's component sets)."""
+    return _sub(_sub(root, tag, name=tag.lower()), "objects")
+
+
 def _padded(values) -> np.ndarray:
     values = np.ravel(np.asarray(values, dtype=float))
     return np.append(values, np.zeros(3 - values.size))
@@ -66,16 +71,16 @@ def write_osim(model, path, control_bounds: dict | None = None) -> Path:
     root = _sub(document, "Model", name=model.name)
     _sub(root, "gravity", (0.0, -float(model.gravity), 0.0))
     _sub(root, "credits", f"written by problems.musculoskeletal.osim.writer from the model {model.name!r}")
-    bodies = _sub(_sub(root, "BodySet", name="bodyset"), "objects")
+    bodies = _set(root, "BodySet")
     for segment in model.segments.values() if isinstance(model.segments, dict) else model.segments:
         _body(bodies, segment)
-    joints = _sub(_sub(root, "JointSet", name="jointset"), "objects")
+    joints = _set(root, "JointSet")
     joint_of = {}
     for joint in model.joints:
         _joint(joints, joint)
         joint_of.update({c: joint.name for c in joint.coordinate_names})
     _couplers(root, model.couplers.values())
-    forces = _sub(_sub(root, "ForceSet", name="forceset"), "objects")
+    forces = _set(root, "ForceSet")
     for muscle in model.muscles:
         bounds = (control_bounds or {}).get(muscle.name, (muscle.min_activation, 1.0))
         _muscle(forces, muscle, joint_of, bounds)
@@ -143,7 +148,7 @@ def _couplers(root, couplers) -> None:
     """CoordinateCouplerConstraints: dependent = function(independent), scale factor 1."""
     if not couplers:
         return
-    constraints = _sub(_sub(root, "ConstraintSet", name="constraintset"), "objects")
+    constraints = _set(root, "ConstraintSet")
     for coupler in couplers:
         element = _sub(constraints, "CoordinateCouplerConstraint", name=coupler.name)
         _sub(element, "isEnforced", "true")
@@ -322,7 +327,7 @@ _CONTACT_NUMBERS = ("stiffness", "dissipation", "static_friction", "dynamic_fric
 def _contacts(root, forces, contacts) -> None:
     if not contacts:
         return
-    geometry = _sub(_sub(root, "ContactGeometrySet", name="contactgeometryset"), "objects")
+    geometry = _set(root, "ContactGeometrySet")
     planes = {}
     for sphere in contacts:
         plane = planes.setdefault(sphere.plane.name, sphere.plane)
@@ -358,7 +363,7 @@ def _half_space_orientation(normal):
 def _markers(root, markers) -> None:
     if not markers:
         return
-    holder = _sub(_sub(root, "MarkerSet", name="markerset"), "objects")
+    holder = _set(root, "MarkerSet")
     for marker in markers:
         element = _sub(holder, "Marker", name=marker.name)
         _sub(element, "socket_parent_frame", _frame_path(marker.segment))
