@@ -9,6 +9,10 @@ from scipy.integrate import solve_ivp
 from problems.gait.ocp.naming import name
 from problems.gait.ocp.problem import GaitOCP
 
+#: The open-loop window simulation stops once an angle has drifted this far from the solution:
+#: the model has fallen (walking is unstable without feedback) and integrating on only costs time.
+FALLEN_DEG = 45.0
+
 
 def resimulate(gp: GaitOCP, solution, samples_per_interval: int = 8, rtol: float = 1e-6,
                atol: float = 1e-7) -> dict:
@@ -21,7 +25,8 @@ def resimulate(gp: GaitOCP, solution, samples_per_interval: int = 8, rtol: float
     in m): ``interval_*`` restarts at every mesh node from the solution's state and integrates
     one interval (the discretization error of the transcription); ``window_*`` integrates the
     whole window open-loop from the initial state (includes the instability of walking, which
-    amplifies any error).
+    amplifies any error) until an angle has drifted ``FALLEN_DEG`` (``window_fallen_at_s``: when,
+    or None).
     """
     ocp, model, n = gp.ocp, gp.model, len(gp.coordinates)
     tau = ca.SX.sym("tau", n)
@@ -49,21 +54,32 @@ def resimulate(gp: GaitOCP, solution, samples_per_interval: int = 8, rtol: float
         torque = [np.interp(t, dense, table[:, i]) for i in range(n)]
         return np.array(jacobian(x[:n], x[n:], torque))
 
-    def simulate(t0, t1):
+    def fallen(t, x):
+        """Zero when the open-loop angles have drifted FALLEN_DEG from the solution's."""
+        q = np.array([np.interp(t, dense, q_ref[:, i]) for i in range(n)])
+        return FALLEN_DEG - float(np.degrees(np.abs(x[:n] - q)[rotation].max(initial=0.0)))
+    fallen.terminal = True
+
+    def simulate(t0, t1, events=None):
+        """(|q_sim - q_sol| at the dense points reached, the time an event stopped it or None)."""
         rows = (dense >= t0 - 1e-12) & (dense <= t1 + 1e-12)
         start = int(np.flatnonzero(rows)[0])
         sim = solve_ivp(rhs, (t0, t1), np.concatenate([q_ref[start], qd_ref[start]]), method="Radau",
-                        t_eval=dense[rows], rtol=rtol, atol=atol, jac=jac)
-        if not sim.success:
-            return np.full((int(rows.sum()), n), np.inf)
-        return np.abs(sim.y[:n].T - q_ref[rows])
+                        t_eval=dense[rows], rtol=rtol, atol=atol, jac=jac, events=events)
+        if sim.status == -1:
+            return np.full((int(rows.sum()), n), np.inf), None
+        stopped = float(sim.t_events[0][0]) if events is not None and sim.t_events[0].size else None
+        return np.abs(sim.y[:n].T - q_ref[rows][:sim.y.shape[1]]), stopped
 
     def summary(drift):
+        if drift.size == 0:
+            return 0.0, 0.0
         return (float(np.degrees(drift[:, rotation].max())) if rotation.any() else 0.0,
                 float(drift[:, ~rotation].max()) if (~rotation).any() else 0.0)
 
-    interval = np.vstack([simulate(a, b) for a, b in zip(nodes[:-1], nodes[1:])])
-    window = simulate(nodes[0], nodes[-1])
+    interval = np.vstack([simulate(a, b)[0] for a, b in zip(nodes[:-1], nodes[1:])])
+    window, fell = simulate(nodes[0], nodes[-1], fallen)
     (ia, it), (wa, wt) = summary(interval), summary(window)
     return {"interval_max_angle_drift_deg": ia, "interval_max_translation_drift_m": it,
-            "window_max_angle_drift_deg": wa, "window_max_translation_drift_m": wt}
+            "window_max_angle_drift_deg": wa, "window_max_translation_drift_m": wt,
+            "window_fallen_at_s": fell}
