@@ -9,9 +9,10 @@ this program times them and compares them with Moco's own solves.
 
 writes ``DIR/summary.json`` (``torque.ours``, ``torque.moco``, ``muscle.ours``, ``muscle.moco``:
 success, status, iterations, wall_s, cpu_s, build_s, objective, terms; tracking errors; the
-activations against EMG), and per problem ``DIR/torque/``, ``DIR/muscle/``: tables, ``.sto`` files
-that open in OpenSim, plots (coordinates, GRF, activations, activations against EMG), the
-solution. ``--muscle-guess both`` also solves the muscle-driven problem from our own warm start
+activations against EMG), and per problem ``DIR/torque/``, ``DIR/muscle/``: tables, ``.sto``
+files and ``model.osim`` that open in OpenSim, plots (kinematics, kinetics, GRF, activations,
+activations against EMG), the solution; a live progress line per solve on stderr (``--quiet``:
+none). ``--muscle-guess both`` also solves the muscle-driven problem from our own warm start
 (inverse dynamics and static optimization of the data), reported as ``muscle.ours_inverse_dynamics``.
 """
 from __future__ import annotations
@@ -52,6 +53,7 @@ def parse_arguments(argv=None):
                         help="Ipopt iteration limit (default 3000)")
     parser.add_argument("--no-plots", action="store_true", help="write no figures")
     parser.add_argument("--verbose", action="store_true", help="show Ipopt's iterations")
+    cli.add_quiet(parser)
     args = parser.parse_args(argv)
     missing = [f for f in (mw.MODEL_FILE, mw.PATH_SET, mw.GEOMETRY_SET, *mw.FORCE_SETS,
                            mw.COORDINATES, mw.EXTERNAL_LOADS) if not (args.data / f).is_file()]
@@ -60,13 +62,14 @@ def parse_arguments(argv=None):
     return args
 
 
-def solve_repeated(gp, guess, args) -> tuple:
+def solve_repeated(gp, guess, args, stage: str) -> tuple:
     """(last Solution, run records) of ``--repeat`` identical solves."""
     runs = []
     for _ in range(args.repeat):
         libraries = jit_libraries()
         solution, cpu_s = mw.solve_tracking_3d(gp, guess, verbose=args.verbose, jit=args.jit,
-                                               max_iter=args.max_iter)
+                                               max_iter=args.max_iter, progress=cli.progress(args),
+                                               stage=stage)
         runs.append(run_record(solution, cpu_s, bool(jit_libraries() - libraries)))
     return solution, runs
 
@@ -106,7 +109,7 @@ def muscle_driven(base, torque_solution, args) -> dict:
     records = {}
     for key in chosen:
         label, make = guesses[key]
-        solution, runs = solve_repeated(gp, make(), args)
+        solution, runs = solve_repeated(gp, make(), args, f"muscle-driven, guess: {label}")
         directory = args.out / ("muscle" if key == chosen[0] else "muscle_inverse_dynamics")
         records[key] = report(gp, reference, solution, runs, mw.MOCO["muscle"], directory, label, args)
         records[key]["emg"] = compare_with_emg(gp, solution, args.data, directory, not args.no_plots)
@@ -124,7 +127,8 @@ def main(argv=None) -> int:
     model = mw.torque_model_3d(base)
     reference = mw.load_reference_3d(model, args.data)
     gp = mw.tracking_3d(model, reference, muscle_driven=False)
-    solution, runs = solve_repeated(gp, mw.initial_guess(gp, reference), args)
+    solution, runs = solve_repeated(gp, mw.initial_guess(gp, reference), args, "torque-driven")
+    out.start_writing()
     result = {"torque": report(gp, reference, solution, runs, mw.MOCO["torque"], args.out / "torque",
                                "tracked states", args)}
     if not args.torque_only:

@@ -2,7 +2,10 @@
 operators, actuators and bounds of example3DWalking.cpp, Moco's goals term by term, the periodic
 pairs of the muscle-driven problem; and a short window of the torque-driven tracking solved (the
 full problems are the benchmark `python scripts/compare_moco_3d.py --out DIR`)."""
+import importlib.util
+import json
 import math
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -19,6 +22,7 @@ from collocation import solve
 from problems.gait.results.metrics import tracking_errors
 from problems.gait.results.tables import derived_tables
 
+REPO = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.skipif(not MOCO_3D.is_dir(), reason=f"shared OpenSim data absent ({MOCO_3D})")
 PELVIS = ("pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx", "pelvis_ty", "pelvis_tz")
 
@@ -153,3 +157,26 @@ def test_the_inverse_dynamics_warm_start_runs_on_the_windows_clock(torque):
     assert guess.index[0] == pytest.approx(gp.ocp.t0) and guess.index[-1] == pytest.approx(gp.ocp.tf)
     knee = reference.value("q_knee_angle_r", guess.index.to_numpy() - gp.ocp.t0)
     assert np.abs(guess["q_knee_angle_r"].to_numpy() - knee).max() < 0.05
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("compare_moco_3d", REPO / "scripts" / "compare_moco_3d.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_script_reports_an_unconverged_solve_with_exit_1_and_bad_data_with_exit_2(tmp_path):
+    """Two Ipopt iterations: not converged, exit 1, summary.json says so next to Moco's numbers;
+    a --data folder without the example's files: exit 2 before anything is built."""
+    script = _script()
+    out = tmp_path / "out"
+    assert script.main(["--out", str(out), "--data", str(MOCO_3D), "--torque-only", "--max-iter", "2",
+                        "--no-plots", "--quiet"]) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["torque"]["ours"]["success"] is False and summary["torque"]["ours"]["iterations"] == 2
+    assert summary["torque"]["moco"] == mw.MOCO["torque"] and "muscle" not in summary
+    assert (out / "torque" / "grf.mot").is_file() and (out / "torque" / "model.osim").is_file()
+    with pytest.raises(SystemExit) as exit_info:
+        script.main(["--out", str(tmp_path / "bad"), "--data", str(tmp_path)])
+    assert exit_info.value.code == 2 and not (tmp_path / "bad").exists()

@@ -150,11 +150,13 @@ def states_guess(gp, solution, points: int = 201) -> pd.DataFrame:
     return pd.DataFrame(columns, index=pd.Index(times, name="time"))
 
 
-def solve_tracking_3d(gp, guess, *, verbose: bool = False, jit: bool = False, max_iter: int = 3000):
-    """(Solution, CPU seconds) of one of the example's problems."""
+def solve_tracking_3d(gp, guess, *, verbose: bool = False, jit: bool = False, max_iter: int = 3000,
+                      progress=None, stage: str = "Moco 3-D tracking"):
+    """(Solution, CPU seconds) of one of the example's problems (`progress`: as ``solve``'s)."""
     cpu = time.process_time()
     solution = solve(gp.ocp, scheme="radau3", intervals=INTERVALS, guess=guess, tol=TOLERANCE,
-                     max_iter=max_iter, verbose=verbose, jit=jit, ipopt_options=IPOPT_OPTIONS)
+                     max_iter=max_iter, verbose=verbose, jit=jit, ipopt_options=IPOPT_OPTIONS,
+                     progress=progress, stage=stage)
     return solution, time.process_time() - cpu
 
 
