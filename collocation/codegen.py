@@ -23,7 +23,14 @@ def cache_dir() -> Path:
     return Path(os.environ.get("COLLOCATION_CACHE", Path.home() / ".cache" / "collocation"))
 
 
-def compile_functions(functions: list, flags=("-O1",)) -> list:
+#: gcc flags. -O1 without the dominator optimizations and variable tracking, both superlinear in
+#: the size of CasADi's straight-line functions: Moco's 3-D walking model (a 25 MB C file) compiles
+#: in 3.6 min instead of about 14, and runs as fast; the 2-D problems compile and run as with -O1
+#: alone (measured: compile 16.4 vs 16.6 s, NLP evaluations 1.11 s either way).
+GCC_FLAGS = ("-O1", "-fno-tree-dominator-opts", "-fno-var-tracking", "-fno-var-tracking-assignments")
+
+
+def compile_functions(functions: list, flags=GCC_FLAGS) -> list:
     """The same functions, evaluated from a gcc-compiled, disk-cached shared library."""
     generator = ca.CodeGenerator("points.c", {"with_header": False})
     for fun in functions:
