@@ -208,3 +208,21 @@ def test_mediolateral_grf_is_medial_positive_under_both_feet():
     frame = pd.DataFrame({"cycle_percent": [0.0, 50.0], "grf_z_r": [-0.05, -0.02], "grf_z_l": [0.05, 0.02]})
     right, left = convention.clinical(frame, "r"), convention.clinical(frame, "l")
     assert list(right["grf_z"]) == list(left["grf_z"]) == [0.05, 0.02]
+
+
+def test_knee_flexion_is_positive_whatever_the_models_knee_sign():
+    """gait10dof18musc's knee_angle is negative in flexion, the Rajagopal 2016 walker knee's
+    positive: the knee sign from the coordinate's range puts flexion positive for both; moments
+    flip with the angle, powers (moment x speed) do not."""
+    import pandas as pd
+    from problems.gait.results import convention
+    from problems.musculoskeletal.gait_model import gait_model
+    assert convention.knee_sign(gait_model()) == 1.0
+    frame = pd.DataFrame({"cycle_percent": [0.0, 70.0], "knee_angle_r": [5.0, 60.0],
+                          "knee_angle_r_moment_per_kg": [0.3, -0.1], "knee_angle_r_power_per_kg": [0.5, -0.2]})
+    rajagopal = convention.clinical(frame, "r", knee=-1.0)
+    assert list(rajagopal["knee_flexion"]) == [5.0, 60.0]
+    assert list(rajagopal["knee_moment"]) == [-0.3, 0.1]
+    assert list(rajagopal["knee_power"]) == [0.5, -0.2]
+    gait2392 = convention.clinical(frame.assign(knee_angle_r=-frame["knee_angle_r"]), "r")
+    assert list(gait2392["knee_flexion"]) == [5.0, 60.0]

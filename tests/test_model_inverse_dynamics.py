@@ -8,9 +8,8 @@ import pytest
 
 from problems.errors import DataError
 from problems.gait.analysis import gait_kinetics
-from problems.gait.analysis.model_inverse_dynamics import (coordinate_name, motion_inverse_dynamics,
-                                                           read_coordinates)
-from problems.gait.data.io import read_sto, write_sto
+from problems.gait.analysis.model_inverse_dynamics import motion_inverse_dynamics, read_coordinates
+from problems.gait.data.io import coordinate_name, read_sto, write_sto
 from problems.musculoskeletal import (Coordinate, CoordinateCoupler, FreeJoint, Model, PinJoint,
                                       Segment, SliderJoint)
 from problems.musculoskeletal.splines import LinearFunction

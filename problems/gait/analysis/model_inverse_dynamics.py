@@ -29,15 +29,6 @@ from problems.gait.data.reduction import derivative, lowpass
 MIN_FRAMES = 4      # finite differences of second order need four samples
 
 
-def coordinate_name(label: str) -> str | None:
-    """The coordinate of a column label: a plain name, or a state path
-    ``/jointset/<joint>/<coordinate>/value`` (speeds and other states: None)."""
-    parts = label.strip("/").split("/")
-    if len(parts) == 1:
-        return label
-    return parts[-2] if parts[-1] == "value" and parts[0] == "jointset" else None
-
-
 def generalized_force_column(model, name: str) -> str:
     """OpenSim's inverse-dynamics column of a coordinate."""
     return f"{name}_moment" if model.coordinate(name).rotational else f"{name}_force"
@@ -64,7 +55,7 @@ def read_coordinates(model, path):
     repeats one, or has fewer than MIN_FRAMES rows."""
     frame, header = io.read_sto(path)
     names = set(model.coordinate_names)
-    columns = {label: coordinate_name(label) for label in frame.columns if label != "time"}
+    columns = {label: io.coordinate_name(label) for label in frame.columns if label != "time"}
     columns = {label: name for label, name in columns.items() if name in names}
     found = list(columns.values())
     repeated = sorted({n for n in found if found.count(n) > 1})

@@ -28,6 +28,15 @@ _NOT_ROTATIONAL = re.compile(r"(^time$|_t[xyz]$|_v[xyz]$|_p[xyz]$|force|torque|m
                              r"activation|excitation|length|tendon|_com_|^ground_)", re.IGNORECASE)
 
 
+def coordinate_name(label: str) -> str | None:
+    """The coordinate of a column label: a plain name, or a state path
+    ``/jointset/<joint>/<coordinate>/value`` (speeds and other states: None)."""
+    parts = label.strip("/").split("/")
+    if len(parts) == 1:
+        return label
+    return parts[-2] if parts[-1] == "value" and parts[0] == "jointset" else None
+
+
 def is_rotational(column):
     """True if an OpenSim column holds an angle or angular speed (converted with inDegrees).
 

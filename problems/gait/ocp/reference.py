@@ -134,8 +134,7 @@ def reference_from_opensim(coordinates_path, external_loads=None, *, model, wind
     time 0 is its start (``start_time``). Coordinates are low-pass filtered at `lowpass_hz` if given
     (Moco's 2-D example filters at 6 Hz)."""
     frame, header = io.read_sto(coordinates_path)
-    values = [c for c in frame.columns if io.is_rotational(c)
-              and (c.strip("/").split("/")[-1] == "value" or "/" not in c.strip("/"))]
+    values = [c for c in frame.columns if io.is_rotational(c) and io.coordinate_name(c)]
     plausibility.check_angle_units(frame, values, str(coordinates_path), header["in_degrees"])
     time = frame["time"].to_numpy(dtype=float)
     start, end = (time[0], time[-1]) if window is None else (float(window[0]), float(window[1]))
@@ -145,12 +144,11 @@ def reference_from_opensim(coordinates_path, external_loads=None, *, model, wind
     fs = (len(time) - 1) / (time[-1] - time[0])
     signals = {}
     for column in frame.columns.drop("time"):
-        parts = [p for p in column.split("/") if p]
-        if len(parts) >= 2 and parts[-1] != "value":
+        coordinate = io.coordinate_name(column)
+        if coordinate is None:
             continue      # speeds and other outputs are not tracked
         values = frame[column].to_numpy(dtype=float)
-        signals[naming.name("q", parts[-2] if len(parts) >= 2 else parts[0])] = \
-            lowpass(values, fs, lowpass_hz) if lowpass_hz else values
+        signals[naming.name("q", coordinate)] = lowpass(values, fs, lowpass_hz) if lowpass_hz else values
     if not signals:
         raise DataError(f"{coordinates_path}: no coordinate value columns")
     weight = float(model.body_mass) * float(model.gravity)

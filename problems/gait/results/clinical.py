@@ -67,9 +67,10 @@ def _events(time, vgrf) -> tuple[float, float | None]:
     return strike, 100.0 * ((off - strike) % period) / period
 
 
-def reference_band(reference, tracked: bool, samples: int = 101) -> Band:
+def reference_band(reference, tracked: bool, samples: int = 101, knee: float = 1.0) -> Band:
     """The reference's right side (coordinates and GRF, ± SD where it has them) as a band over
-    its cycle from the right heel strike (its time 0 when it has no right vertical GRF)."""
+    its cycle from the right heel strike (its time 0 when it has no right vertical GRF); `knee`:
+    the :func:`~problems.gait.results.convention.knee_sign` of the model its coordinates are of."""
     time = np.asarray(reference.time, dtype=float)
     columns, sd = {"time": time}, {"time": time}
     for signal, values in reference.signals.items():
@@ -80,7 +81,7 @@ def reference_band(reference, tracked: bool, samples: int = 101) -> Band:
         sd[column] = np.asarray(reference.sd.get(signal, 0.0 * np.asarray(values))) * unit
     frame, spread = pd.DataFrame(columns), pd.DataFrame(sd)
     strike, toe_off = _events(time, frame["grf_y_r"]) if "grf_y_r" in frame else (time[0], None)
-    mean = convention.clinical(stride.cycle_from(frame, strike, samples), "r")
+    mean = convention.clinical(stride.cycle_from(frame, strike, samples), "r", knee=knee)
     spread = convention.clinical(stride.cycle_from(spread, strike, samples), "r").abs()
     band = mean.join(spread.drop(columns="cycle_percent").add_suffix("_sd"))
     speed = f" at {reference.speed:.2f} m/s" if reference.speed else ""

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from problems.gait.analysis.gait_kinetics import clinical_sign
+
 SIDE_COLOURS = {"r": "tab:green", "l": "tab:red"}
 SIDE_NAMES = {"r": "right", "l": "left"}
 SIDE_WIDTHS = {"r": 1.2, "l": 2.4}
@@ -75,13 +77,27 @@ KINETICS = MOMENTS + POWERS
 QUANTITIES = {q.key: q for q in KINEMATICS + KINETICS + GRF}
 
 
-def clinical(frame: pd.DataFrame, side: str, quantities=tuple(QUANTITIES.values())) -> pd.DataFrame:
+def knee_sign(model) -> float:
+    """1.0 for a model whose knee_angle is negative in flexion, as this module's signs assume
+    (gait2392, gait10dof18musc), -1.0 for one positive in flexion (Rajagopal et al. 2016), judged
+    by :func:`problems.gait.analysis.gait_kinetics.clinical_sign` from the coordinate's range."""
+    if "knee_angle_r" not in model.coordinate_names:
+        return 1.0
+    return -clinical_sign(model, "knee_angle_r")
+
+
+def clinical(frame: pd.DataFrame, side: str, quantities=tuple(QUANTITIES.values()),
+             knee: float = 1.0) -> pd.DataFrame:
     """``cycle_percent`` and the clinical columns of `quantities` whose model columns `frame`
-    has (one side's cycle in model names and signs)."""
+    has (one side's cycle in model names and signs); `knee`: :func:`knee_sign` of the model
+    (knee angles and moments change sign with it, powers do not)."""
     columns = {"cycle_percent": frame["cycle_percent"].to_numpy()}
     for quantity in quantities:
         if quantity.source(side) in frame:
-            columns[quantity.key] = quantity.side_sign(side) * frame[quantity.source(side)].to_numpy(dtype=float)
+            sign = quantity.side_sign(side)
+            if quantity.column.startswith("knee_angle") and quantity.unit != "W/kg":
+                sign *= knee
+            columns[quantity.key] = sign * frame[quantity.source(side)].to_numpy(dtype=float)
     return pd.DataFrame(columns)
 
 

@@ -23,6 +23,7 @@ from problems.gait.ocp import naming
 from problems.gait.ocp.problem import GaitOCP
 from problems.gait.ocp.tracking import TrackingResult
 from problems.gait.results.clinical import reference_band, side_cycles, solution_signals
+from problems.gait.results.convention import knee_sign
 from problems.gait.results.normative import read_normative
 from problems.gait.results.opensim_files import write_opensim_files
 from problems.gait.results.plots import plot_solution
@@ -60,8 +61,9 @@ def write_outputs(gp: GaitOCP, solution, directory, *, reference, guess: str,
     }
     if plots:
         cycles, toe_off = side_cycles(solution_signals(gp, solution), gp.boundary)
-        band = reference_band(reference, tracked) if tracked else read_normative()
-        plot_solution(cycles, toe_off, band, read_normative(), directory, note)
+        knee = knee_sign(gp.model)
+        band = reference_band(reference, tracked, knee=knee) if tracked else read_normative()
+        plot_solution(cycles, toe_off, band, read_normative(), directory, note, knee=knee)
     write_atomic(directory / "summary.json", json.dumps(json_safe(summary), indent=2))
     return summary
 

@@ -98,11 +98,12 @@ def _finish(fig, axes, title, band, note, path, compared=True):
 
 
 def plot_solution(cycles: dict, toe_off: dict, band: Band | None, kinetics_band: Band | None,
-                  directory, note: str | None = None) -> dict:
+                  directory, note: str | None = None, knee: float = 1.0) -> dict:
     """Every page of a solution's side cycles (model columns, see
-    :func:`problems.gait.results.clinical.side_cycles`) in `directory`: {file name: figure}."""
+    :func:`problems.gait.results.clinical.side_cycles`; `knee`: the model's
+    :func:`~problems.gait.results.convention.knee_sign`) in `directory`: {file name: figure}."""
     directory = Path(directory)
-    clinical = {side: convention.clinical(cycle, side) for side, cycle in cycles.items()}
+    clinical = {side: convention.clinical(cycle, side, knee=knee) for side, cycle in cycles.items()}
     figures = {f"{page}.png": plot_page(page, clinical, toe_off, kinetics_band if page == "kinetics" else band,
                                         directory / f"{page}.png", note) for page in ("kinematics", "kinetics", "grf")}
     muscles = {side: cycle[["cycle_percent"] + [c for c in cycle.columns if c.startswith("act:")]]
